@@ -1,0 +1,27 @@
+//! `cargo xtask <experiment>`: the paper's experiments, each writing `results/<name>/`.
+//!
+//! Experiments are added here as their issues land; run `cargo xtask help` for the list.
+
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use std::process::ExitCode;
+
+/// The experiments this binary knows, with a one-line description each.
+const EXPERIMENTS: &[(&str, &str)] = &[];
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        None | Some("help" | "--help" | "-h") => {
+            println!("usage: cargo xtask <experiment> [options]\n\nexperiments:");
+            for (name, what) in EXPERIMENTS {
+                println!("  {name:<14} {what}");
+            }
+            ExitCode::SUCCESS
+        }
+        Some(other) => {
+            eprintln!("error: unknown experiment `{other}` (try `cargo xtask help`)");
+            ExitCode::from(2)
+        }
+    }
+}
