@@ -1,0 +1,34 @@
+//! The error type of this crate.
+
+/// Errors of the solvers: invalid parameters or an initial guess that does not fit the problem.
+///
+/// A solve that does not converge is *not* an error: it returns a [`ocp_core::Solution`] with
+/// `converged == false` and the [`ocp_core::StopReason`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BoxFddpError {
+    /// A solver parameter is out of range.
+    #[error("invalid solver parameter {name} = {value}: {why}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is required.
+        why: &'static str,
+    },
+    /// The initial guess does not fit the problem.
+    #[error("invalid initial guess: {0}")]
+    Guess(#[from] ocp_core::OcpError),
+    /// The problem has a knot whose control dimension differs from the first knot's.
+    #[error(
+        "knot {knot} has {got} controls but the first knot has {expected}: the box-QP is sized once"
+    )]
+    NonUniformControls {
+        /// The knot.
+        knot: usize,
+        /// Controls at knot 0.
+        expected: usize,
+        /// Controls at this knot.
+        got: usize,
+    },
+}

@@ -1,0 +1,49 @@
+//! # boxfddp: DDP, FDDP, BoxDDP and BoxFDDP with Crocoddyl 3.x semantics
+//!
+//! Scope: trajectory optimisation of [`ocp_core::Problem`]s by the DDP family, reproducing Crocoddyl 3.2.1's
+//! `SolverDDP`, `SolverFDDP`, `SolverBoxDDP` and `SolverBoxFDDP` step for step (iteration counts and costs
+//! match Crocoddyl's to ~1e-9 on the project's oracle problems):
+//!
+//! - gaps `fs` and feasibility (multiple shooting; a full step closes every gap);
+//! - regularisation `preg` on `Quu` and `Vxx`, raised on failed backward passes and tiny steps, lowered on
+//!   full steps;
+//! - the projected-Newton box QP ([`BoxQp`]) for control bounds once the iterate is feasible;
+//! - backtracking line search with the expected improvement including the gaps;
+//! - the stopping rule `|d1 + d2/2| < th_stop` after a step from a feasible iterate;
+//! - warm starts from states and controls, infeasible ones included ([`ocp_core::InitialGuess`]).
+//!
+//! Parameters are checked once ([`SolverParams::check`] gives [`ValidParams`]); all buffers live in a
+//! workspace allocated at the first solve, so iterations allocate nothing.
+//!
+//! ```
+//! use boxfddp::{BoxFddp, Variant};
+//! use dynamics::{CartpoleTask, paper_cartpole_problem};
+//! use ocp_core::{InitialGuess, Recorder, Solver, nalgebra::DVector};
+//!
+//! // The paper's cart-pole from a random start, cold-started as in the paper's benchmark.
+//! let x0 = DVector::from_row_slice(&[-0.5453279550656607, -1.1513413075988739, 1.1894618293309365, 0.5537203787921494]);
+//! let problem = paper_cartpole_problem(x0, &CartpoleTask::default())?;
+//! let guess = InitialGuess::cold(&problem, &DVector::zeros(1))?;
+//! let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+//! let mut history = Recorder::default();
+//! let solution = solver.solve(&problem, &guess, &mut history)?;
+//! assert!(solution.converged);
+//! assert_eq!(solution.iterations, 10); // Crocoddyl 3.2.1: 10 iterations
+//! assert!((solution.cost - 279.80838871773614).abs() < 1e-8 * 279.8);
+//! assert_eq!(history.history.len(), 10);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod backward_pass;
+mod box_qp;
+mod cholesky;
+mod error;
+mod forward_pass;
+mod params;
+mod solver;
+mod workspace;
+
+pub use box_qp::{BoxQp, BoxQpFailure};
+pub use error::BoxFddpError;
+pub use params::{BoxQpParams, SolverParams, ValidParams, Variant, halvings};
+pub use solver::BoxFddp;

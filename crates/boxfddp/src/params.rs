@@ -1,0 +1,214 @@
+//! Solver parameters, checked once into [`ValidParams`] (linfa's `Params` / `ValidParams` pattern).
+
+use crate::BoxFddpError;
+
+/// Which member of the family runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Variant {
+    /// Classic DDP: single shooting, every trial is a rollout from `x0`.
+    Ddp,
+    /// Feasibility-driven DDP: multiple shooting, gaps closed gradually.
+    Fddp,
+    /// DDP with control bounds (projected-Newton box QP in the backward pass, clamped rollouts).
+    BoxDdp,
+    /// FDDP with control bounds: the paper's solver.
+    BoxFddp,
+}
+
+impl Variant {
+    /// Whether the variant handles control bounds.
+    pub fn is_box(self) -> bool {
+        matches!(self, Self::BoxDdp | Self::BoxFddp)
+    }
+
+    /// Whether the variant is feasibility-driven (multiple shooting).
+    pub fn is_feasibility_driven(self) -> bool {
+        matches!(self, Self::Fddp | Self::BoxFddp)
+    }
+
+    /// The command-line name (`ddp`, `fddp`, `boxddp`, `boxfddp`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Ddp => "ddp",
+            Self::Fddp => "fddp",
+            Self::BoxDdp => "boxddp",
+            Self::BoxFddp => "boxfddp",
+        }
+    }
+
+    /// Parses a command-line name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::Ddp, Self::Fddp, Self::BoxDdp, Self::BoxFddp]
+            .into_iter()
+            .find(|v| v.name() == name)
+    }
+}
+
+/// Parameters of the projected-Newton box QP used inside the box variants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxQpParams {
+    /// Maximum Newton iterations (Crocoddyl in the solver: 100).
+    pub max_iter: usize,
+    /// Line-search acceptance ratio (0.1).
+    pub th_acceptstep: f64,
+    /// Free-gradient infinity-norm threshold (in the solver: 1e-5).
+    pub th_grad: f64,
+    /// Regularisation added to the free Hessian (in the solver: 0).
+    pub reg: f64,
+    /// Step lengths tried by its line search (1, 1/2, ..., 1/512).
+    pub alphas: Vec<f64>,
+}
+
+impl Default for BoxQpParams {
+    /// The values Crocoddyl's box solvers construct their QP with.
+    fn default() -> Self {
+        Self {
+            max_iter: 100,
+            th_acceptstep: 0.1,
+            th_grad: 1e-5,
+            reg: 0.0,
+            alphas: halvings(10),
+        }
+    }
+}
+
+/// `1, 1/2, ..., 2^-(n-1)`.
+pub fn halvings(n: usize) -> Vec<f64> {
+    (0..n).map(|i| 1.0 / 2f64.powi(i as i32)).collect()
+}
+
+/// Solver parameters with Crocoddyl 3.x defaults for each variant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverParams {
+    /// The variant.
+    pub variant: Variant,
+    /// Maximum iterations (the `mom` CLI uses 1000; Crocoddyl's `solve()` default is 100).
+    pub max_iter: usize,
+    /// Stopping threshold on `|d1 + d2/2|` (1e-9 for DDP/FDDP, 5e-5 for the box variants).
+    pub th_stop: f64,
+    /// Armijo-like acceptance ratio of the line search (0.1).
+    pub th_acceptstep: f64,
+    /// Accepted cost increase ratio while infeasible (2, FDDP family only).
+    pub th_acceptnegstep: f64,
+    /// Gradient threshold under which any step is accepted (1e-12).
+    pub th_grad: f64,
+    /// Steps above this decrease the regularisation (0.5).
+    pub th_stepdec: f64,
+    /// Steps at or below this increase the regularisation (0.01).
+    pub th_stepinc: f64,
+    /// Regularisation increase factor (10).
+    pub reg_incfactor: f64,
+    /// Regularisation decrease factor (10).
+    pub reg_decfactor: f64,
+    /// Minimum regularisation, also the initial one (1e-9).
+    pub reg_min: f64,
+    /// Maximum regularisation (1e9); reaching it ends the solve.
+    pub reg_max: f64,
+    /// Initial regularisation; `None` means `reg_min`.
+    pub init_reg: Option<f64>,
+    /// Step lengths tried by the line search, in order (1, 1/2, ..., 1/512).
+    pub alphas: Vec<f64>,
+    /// Box-QP parameters (box variants only).
+    pub box_qp: BoxQpParams,
+}
+
+impl SolverParams {
+    /// Crocoddyl's defaults for `variant`, with `max_iter = 1000`.
+    pub fn new(variant: Variant) -> Self {
+        Self {
+            variant,
+            max_iter: 1000,
+            th_stop: if variant.is_box() { 5e-5 } else { 1e-9 },
+            th_acceptstep: 0.1,
+            th_acceptnegstep: 2.0,
+            th_grad: 1e-12,
+            th_stepdec: 0.5,
+            th_stepinc: 0.01,
+            reg_incfactor: 10.0,
+            reg_decfactor: 10.0,
+            reg_min: 1e-9,
+            reg_max: 1e9,
+            init_reg: None,
+            alphas: halvings(10),
+            box_qp: BoxQpParams::default(),
+        }
+    }
+
+    /// Checks every parameter once.
+    ///
+    /// # Errors
+    /// [`BoxFddpError::InvalidParameter`] naming the first bad parameter.
+    pub fn check(self) -> Result<ValidParams, BoxFddpError> {
+        fn bad(name: &'static str, value: f64, why: &'static str) -> BoxFddpError {
+            BoxFddpError::InvalidParameter { name, value, why }
+        }
+        let positive = |name, v: f64| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(bad(name, v, "must be positive and finite"))
+            }
+        };
+        positive("th_stop", self.th_stop)?;
+        positive("th_acceptstep", self.th_acceptstep)?;
+        positive("th_acceptnegstep", self.th_acceptnegstep)?;
+        positive("th_grad", self.th_grad)?;
+        positive("th_stepdec", self.th_stepdec)?;
+        positive("th_stepinc", self.th_stepinc)?;
+        positive("reg_min", self.reg_min)?;
+        positive("reg_max", self.reg_max)?;
+        positive("box_qp.th_acceptstep", self.box_qp.th_acceptstep)?;
+        positive("box_qp.th_grad", self.box_qp.th_grad)?;
+        if !(self.reg_incfactor > 1.0 && self.reg_incfactor.is_finite()) {
+            return Err(bad("reg_incfactor", self.reg_incfactor, "must be > 1"));
+        }
+        if !(self.reg_decfactor > 1.0 && self.reg_decfactor.is_finite()) {
+            return Err(bad("reg_decfactor", self.reg_decfactor, "must be > 1"));
+        }
+        if self.reg_min > self.reg_max {
+            return Err(bad("reg_min", self.reg_min, "must not exceed reg_max"));
+        }
+        if let Some(r) = self.init_reg
+            && !(r >= 0.0 && r.is_finite())
+        {
+            return Err(bad("init_reg", r, "must be non-negative and finite"));
+        }
+        if !(self.box_qp.reg >= 0.0 && self.box_qp.reg.is_finite()) {
+            return Err(bad(
+                "box_qp.reg",
+                self.box_qp.reg,
+                "must be non-negative and finite",
+            ));
+        }
+        for (name, alphas) in [
+            ("alphas", &self.alphas),
+            ("box_qp.alphas", &self.box_qp.alphas),
+        ] {
+            if alphas.is_empty() {
+                return Err(bad(name, 0.0, "needs at least one step length"));
+            }
+            if let Some(&a) = alphas.iter().find(|a| !(**a > 0.0 && **a <= 1.0)) {
+                return Err(bad(name, a, "step lengths must lie in (0, 1]"));
+            }
+        }
+        Ok(ValidParams(self))
+    }
+}
+
+/// Parameters that passed [`SolverParams::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidParams(SolverParams);
+
+impl ValidParams {
+    /// The checked parameters.
+    pub fn get(&self) -> &SolverParams {
+        &self.0
+    }
+}
+
+impl std::ops::Deref for ValidParams {
+    type Target = SolverParams;
+    fn deref(&self) -> &SolverParams {
+        &self.0
+    }
+}

@@ -1,0 +1,115 @@
+//! Preallocated solver data (Crocoddyl's "data" side): everything an iteration touches, sized once per
+//! problem shape and reused across solves.
+
+use nalgebra::{DMatrix, DVector};
+use ocp_core::{CostDerivatives, TerminalDerivatives};
+
+use crate::BoxQp;
+
+/// All buffers of one solve. `T` running knots, `nx` states, `nu` controls.
+#[derive(Debug, Clone)]
+pub(crate) struct Workspace {
+    pub horizon: usize,
+    pub nx: usize,
+    pub nu: usize,
+    // Iterate and trial.
+    pub xs: Vec<DVector<f64>>,
+    pub us: Vec<DVector<f64>>,
+    pub xs_try: Vec<DVector<f64>>,
+    pub us_try: Vec<DVector<f64>>,
+    // Model data: what `calc` writes (next state and cost of every knot) and `calcDiff` derivatives.
+    pub xnext: Vec<DVector<f64>>,
+    pub costs: Vec<f64>,
+    pub terminal_cost: f64,
+    pub fx: Vec<DMatrix<f64>>,
+    pub fu: Vec<DMatrix<f64>>,
+    pub cost_derivs: Vec<CostDerivatives>,
+    pub terminal_derivs: TerminalDerivatives,
+    // Gaps fs[t] (T + 1).
+    pub fs: Vec<DVector<f64>>,
+    // Value function.
+    pub vx: Vec<DVector<f64>>,
+    pub vxx: Vec<DMatrix<f64>>,
+    // Q function (Qu kept per knot for the expected improvement).
+    pub qx: DVector<f64>,
+    pub qu: Vec<DVector<f64>>,
+    pub qxx: DMatrix<f64>,
+    pub qxu: DMatrix<f64>,
+    pub quu: DMatrix<f64>,
+    pub fxt_vxx: DMatrix<f64>,
+    pub fut_vxx: DMatrix<f64>,
+    // Gains: u = u_bar - alpha k - K dx.
+    pub k: Vec<DVector<f64>>,
+    pub gain: Vec<DMatrix<f64>>,
+    pub quuk: Vec<DVector<f64>>,
+    // Scratch.
+    pub llt: Vec<f64>,
+    pub du_lb: DVector<f64>,
+    pub du_ub: DVector<f64>,
+    pub dx: DVector<f64>,
+    pub tmp_x: DVector<f64>,
+    pub box_qp: BoxQp,
+}
+
+impl Workspace {
+    pub fn new(horizon: usize, nx: usize, nu: usize, box_qp: BoxQp) -> Self {
+        let vx = |n: usize, len: usize| vec![DVector::zeros(len); n];
+        let mx = |n: usize, r: usize, c: usize| vec![DMatrix::zeros(r, c); n];
+        Self {
+            horizon,
+            nx,
+            nu,
+            xs: vx(horizon + 1, nx),
+            us: vx(horizon, nu),
+            xs_try: vx(horizon + 1, nx),
+            us_try: vx(horizon, nu),
+            xnext: vx(horizon, nx),
+            costs: vec![0.0; horizon],
+            terminal_cost: 0.0,
+            fx: mx(horizon, nx, nx),
+            fu: mx(horizon, nx, nu),
+            cost_derivs: vec![CostDerivatives::zeros(nx, nu); horizon],
+            terminal_derivs: TerminalDerivatives::zeros(nx),
+            fs: vx(horizon + 1, nx),
+            vx: vx(horizon + 1, nx),
+            vxx: mx(horizon + 1, nx, nx),
+            qx: DVector::zeros(nx),
+            qu: vx(horizon, nu),
+            qxx: DMatrix::zeros(nx, nx),
+            qxu: DMatrix::zeros(nx, nu),
+            quu: DMatrix::zeros(nu, nu),
+            fxt_vxx: DMatrix::zeros(nx, nx),
+            fut_vxx: DMatrix::zeros(nu, nx),
+            k: vx(horizon, nu),
+            gain: mx(horizon, nu, nx),
+            quuk: vx(horizon, nu),
+            llt: vec![0.0; nu * nu],
+            du_lb: DVector::zeros(nu),
+            du_ub: DVector::zeros(nu),
+            dx: DVector::zeros(nx),
+            tmp_x: DVector::zeros(nx),
+            box_qp,
+        }
+    }
+
+    pub fn fits(&self, horizon: usize, nx: usize, nu: usize) -> bool {
+        self.horizon == horizon && self.nx == nx && self.nu == nu
+    }
+}
+
+/// Crocoddyl's `raiseIfNaN`: NaN, infinite, or at least 1e30.
+pub(crate) fn is_bad(v: f64) -> bool {
+    v.is_nan() || v.is_infinite() || v >= 1e30
+}
+
+/// Infinity norm that propagates NaN (a NaN entry makes the norm NaN).
+pub(crate) fn inf_norm(v: &[f64]) -> f64 {
+    let mut m = 0.0f64;
+    for &x in v {
+        if x.is_nan() {
+            return f64::NAN;
+        }
+        m = m.max(x.abs());
+    }
+    m
+}

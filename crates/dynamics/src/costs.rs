@@ -1,0 +1,174 @@
+//! Quadratic costs shared by the systems: control effort and weighted distance to a goal state.
+
+use nalgebra::DVector;
+use ocp_core::{Cost, CostDerivatives, TerminalCost, TerminalDerivatives};
+
+use crate::error::{DynamicsError, non_negative, positive};
+
+/// Running cost `dt * sum_i r_i u_i^2 (+ dt * sum_i q_i (x_i - x*_i)^2)`, with optional factor `1/2`.
+///
+/// `half = false` is EXOTica's convention (`dt * R * u^2`, the paper's models); `half = true` is
+/// Crocoddyl's residual convention (`dt * (1/2) r u^2`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuadraticRunningCost {
+    dt: f64,
+    state_weights: DVector<f64>,
+    state_goal: DVector<f64>,
+    control_weights: DVector<f64>,
+    half: bool,
+}
+
+impl QuadraticRunningCost {
+    /// A checked cost (weights non-negative, `dt` positive, goal of the state's dimension).
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`].
+    pub fn new(
+        dt: f64,
+        state_weights: DVector<f64>,
+        state_goal: DVector<f64>,
+        control_weights: DVector<f64>,
+        half: bool,
+    ) -> Result<Self, DynamicsError> {
+        positive("dt", dt)?;
+        for &w in state_weights.iter().chain(control_weights.iter()) {
+            non_negative("weight", w)?;
+        }
+        if state_goal.len() != state_weights.len() {
+            return Err(DynamicsError::InvalidParameter {
+                name: "state_goal length",
+                value: state_goal.len() as f64,
+                why: "must equal the number of state weights",
+            });
+        }
+        Ok(Self {
+            dt,
+            state_weights,
+            state_goal,
+            control_weights,
+            half,
+        })
+    }
+
+    /// Control effort only: `dt * r * |u|^2` on `nu` controls, no state term.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`].
+    pub fn effort(
+        dt: f64,
+        nx: usize,
+        nu: usize,
+        r: f64,
+        half: bool,
+    ) -> Result<Self, DynamicsError> {
+        Self::new(
+            dt,
+            DVector::zeros(nx),
+            DVector::zeros(nx),
+            DVector::from_element(nu, r),
+            half,
+        )
+    }
+
+    fn factor(&self) -> f64 {
+        if self.half { 0.5 } else { 1.0 }
+    }
+}
+
+impl Cost for QuadraticRunningCost {
+    fn nx(&self) -> usize {
+        self.state_weights.len()
+    }
+
+    fn nu(&self) -> usize {
+        self.control_weights.len()
+    }
+
+    fn value(&self, x: &DVector<f64>, u: &DVector<f64>) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..x.len() {
+            let e = x[i] - self.state_goal[i];
+            sum += self.state_weights[i] * e * e;
+        }
+        for i in 0..u.len() {
+            sum += self.control_weights[i] * u[i] * u[i];
+        }
+        self.dt * (self.factor() * sum)
+    }
+
+    fn derivatives(&self, x: &DVector<f64>, u: &DVector<f64>, d: &mut CostDerivatives) {
+        let g = 2.0 * self.factor() * self.dt;
+        for i in 0..x.len() {
+            d.lx[i] = g * self.state_weights[i] * (x[i] - self.state_goal[i]);
+            d.lxx[(i, i)] = g * self.state_weights[i];
+        }
+        for i in 0..u.len() {
+            d.lu[i] = g * self.control_weights[i] * u[i];
+            d.luu[(i, i)] = g * self.control_weights[i];
+        }
+    }
+}
+
+/// Terminal cost `sum_i q_i (x_i - x*_i)^2` (times `1/2` when `half`), not scaled by a time step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuadraticTerminalCost {
+    weights: DVector<f64>,
+    goal: DVector<f64>,
+    half: bool,
+}
+
+impl QuadraticTerminalCost {
+    /// A checked cost.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for negative weights or mismatched lengths.
+    pub fn new(
+        weights: DVector<f64>,
+        goal: DVector<f64>,
+        half: bool,
+    ) -> Result<Self, DynamicsError> {
+        for &w in weights.iter() {
+            non_negative("weight", w)?;
+        }
+        if goal.len() != weights.len() {
+            return Err(DynamicsError::InvalidParameter {
+                name: "goal length",
+                value: goal.len() as f64,
+                why: "must equal the number of weights",
+            });
+        }
+        Ok(Self {
+            weights,
+            goal,
+            half,
+        })
+    }
+
+    /// The goal state.
+    pub fn goal(&self) -> &DVector<f64> {
+        &self.goal
+    }
+}
+
+impl TerminalCost for QuadraticTerminalCost {
+    fn nx(&self) -> usize {
+        self.weights.len()
+    }
+
+    fn value(&self, x: &DVector<f64>) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..x.len() {
+            let e = x[i] - self.goal[i];
+            sum += self.weights[i] * e * e;
+        }
+        if self.half { 0.5 * sum } else { sum }
+    }
+
+    fn derivatives(&self, x: &DVector<f64>, d: &mut TerminalDerivatives) {
+        let g = if self.half { 1.0 } else { 2.0 };
+        for i in 0..x.len() {
+            d.lx[i] = g * self.weights[i] * (x[i] - self.goal[i]);
+            d.lxx[(i, i)] = g * self.weights[i];
+        }
+    }
+}

@@ -1,0 +1,287 @@
+//! The paper's quadrotor (EXOTica's `QuadrotorDynamicsSolver`): 12-D state, four rotor thrusts.
+//!
+//! State `[x, y, z, phi, theta, psi, xd, yd, zd, w1, w2, w3]`, controls the rotor thrusts `u1..u4` (N).
+//! Thrust `F = kf (u1 + u2 + u3 + u4)` along `a = R e3` with `R = Rz(psi) Rx(phi) Ry(theta)`; the Euler
+//! angle rates equal the body rates (no kinematic map, as in EXOTica); torques
+//! `tau = (L (u1 - u2), L (u1 - u3), km (u1 - u2 + u3 - u4))`; `wdot = I^-1 (tau - w x I w)`.
+//! Explicit Euler: `x' = x + dt f(x, u)`.
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector};
+use ocp_core::{ControlBounds, Dynamics, Problem, RunningModel};
+
+use crate::error::{DynamicsError, positive};
+use crate::{QuadraticRunningCost, QuadraticTerminalCost};
+
+/// Constants of the quadrotor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuadrotorParams {
+    /// Mass (kg).
+    pub m: f64,
+    /// Gravity (m/s^2).
+    pub g: f64,
+    /// Arm length (m).
+    pub l: f64,
+    /// Thrust coefficient.
+    pub kf: f64,
+    /// Yaw moment coefficient.
+    pub km: f64,
+    /// Moments of inertia (kg m^2) about the body axes.
+    pub inertia: [f64; 3],
+    /// Time step (s).
+    pub dt: f64,
+}
+
+impl Default for QuadrotorParams {
+    /// The paper's values: `m = 0.5`, `L = 0.175`, `kf = 1`, `km = 0.0245`,
+    /// `Ix = Iy = 2 m r^2 / 5 + 2 r^2 m`, `Iz = 2 m r^2 / 5 + 4 r^2 m` with `r = L / 2`, `dt = 0.05`.
+    fn default() -> Self {
+        let (m, l) = (0.5, 0.175);
+        let r: f64 = l / 2.0;
+        let ixy = 2.0 * m * r * r / 5.0 + 2.0 * r * r * m;
+        let iz = 2.0 * m * r * r / 5.0 + 4.0 * r * r * m;
+        Self {
+            m,
+            g: 9.81,
+            l,
+            kf: 1.0,
+            km: 0.0245,
+            inertia: [ixy, ixy, iz],
+            dt: 0.05,
+        }
+    }
+}
+
+impl QuadrotorParams {
+    /// Per-rotor thrust that balances gravity: `m g / (4 kf)` (1.22625 N for the paper's values).
+    pub fn hover_thrust(&self) -> f64 {
+        self.m * self.g / (4.0 * self.kf)
+    }
+}
+
+/// The quadrotor dynamics, explicit Euler.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quadrotor {
+    p: QuadrotorParams,
+}
+
+impl Quadrotor {
+    /// A checked model.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a non-positive mass, inertia, arm, coefficient or `dt`.
+    pub fn new(p: QuadrotorParams) -> Result<Self, DynamicsError> {
+        positive("m", p.m)?;
+        positive("l", p.l)?;
+        positive("kf", p.kf)?;
+        positive("km", p.km)?;
+        positive("dt", p.dt)?;
+        for i in p.inertia {
+            positive("inertia", i)?;
+        }
+        if !p.g.is_finite() {
+            return Err(DynamicsError::InvalidParameter {
+                name: "g",
+                value: p.g,
+                why: "must be finite",
+            });
+        }
+        Ok(Self { p })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &QuadrotorParams {
+        &self.p
+    }
+
+    /// Thrust direction `a = R e3` for Euler angles `(phi, theta, psi)`.
+    pub fn thrust_direction(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
+        let (sphi, cphi) = phi.sin_cos();
+        let (sth, cth) = theta.sin_cos();
+        let (spsi, cpsi) = psi.sin_cos();
+        [
+            cpsi * sth + spsi * sphi * cth,
+            spsi * sth - cpsi * sphi * cth,
+            cphi * cth,
+        ]
+    }
+
+    fn torques(&self, u: &DVector<f64>) -> [f64; 3] {
+        let QuadrotorParams { l, kf, km, .. } = self.p;
+        let f = [kf * u[0], kf * u[1], kf * u[2], kf * u[3]];
+        [
+            l * (f[0] - f[1]),
+            l * (f[0] - f[2]),
+            km * (u[0] - u[1] + u[2] - u[3]),
+        ]
+    }
+}
+
+impl Dynamics for Quadrotor {
+    fn nx(&self) -> usize {
+        12
+    }
+
+    fn nu(&self) -> usize {
+        4
+    }
+
+    fn step(&self, x: &DVector<f64>, u: &DVector<f64>, xn: &mut DVector<f64>) {
+        let QuadrotorParams {
+            m,
+            g,
+            kf,
+            dt,
+            inertia,
+            ..
+        } = self.p;
+        let [ix, iy, iz] = inertia;
+        let a = Self::thrust_direction(x[3], x[4], x[5]);
+        let thrust = kf * (u[0] + u[1] + u[2] + u[3]);
+        let acc = [thrust * a[0] / m, thrust * a[1] / m, thrust * a[2] / m - g];
+        let (w1, w2, w3) = (x[9], x[10], x[11]);
+        let tau = self.torques(u);
+        let wdot = [
+            (tau[0] - (iz - iy) * w2 * w3) / ix,
+            (tau[1] - (ix - iz) * w3 * w1) / iy,
+            (tau[2] - (iy - ix) * w1 * w2) / iz,
+        ];
+        for i in 0..3 {
+            xn[i] = x[i] + dt * x[6 + i];
+            xn[3 + i] = x[3 + i] + dt * x[9 + i];
+            xn[6 + i] = x[6 + i] + dt * acc[i];
+            xn[9 + i] = x[9 + i] + dt * wdot[i];
+        }
+    }
+
+    fn jacobians(
+        &self,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        fx: &mut DMatrix<f64>,
+        fu: &mut DMatrix<f64>,
+    ) {
+        let QuadrotorParams {
+            m,
+            l,
+            kf,
+            km,
+            dt,
+            inertia,
+            ..
+        } = self.p;
+        let [ix, iy, iz] = inertia;
+        let (sphi, cphi) = x[3].sin_cos();
+        let (sth, cth) = x[4].sin_cos();
+        let (spsi, cpsi) = x[5].sin_cos();
+        let a = Self::thrust_direction(x[3], x[4], x[5]);
+        let thrust = kf * (u[0] + u[1] + u[2] + u[3]);
+        // d a / d (phi, theta, psi), row i = component i.
+        let da = [
+            [
+                spsi * cphi * cth,
+                cpsi * cth - spsi * sphi * sth,
+                -spsi * sth + cpsi * sphi * cth,
+            ],
+            [
+                -cpsi * cphi * cth,
+                spsi * cth + cpsi * sphi * sth,
+                cpsi * sth + spsi * sphi * cth,
+            ],
+            [-sphi * cth, -cphi * sth, 0.0],
+        ];
+        let (w1, w2, w3) = (x[9], x[10], x[11]);
+        // d wdot / d w, row i = component i.
+        let dw = [
+            [0.0, -(iz - iy) * w3 / ix, -(iz - iy) * w2 / ix],
+            [-(ix - iz) * w3 / iy, 0.0, -(ix - iz) * w1 / iy],
+            [-(iy - ix) * w2 / iz, -(iy - ix) * w1 / iz, 0.0],
+        ];
+        fx.fill_with_identity();
+        fu.fill(0.0);
+        for i in 0..3 {
+            fx[(i, 6 + i)] = dt;
+            fx[(3 + i, 9 + i)] = dt;
+            for j in 0..3 {
+                fx[(6 + i, 3 + j)] = dt * thrust * da[i][j] / m;
+                fx[(9 + i, 9 + j)] += dt * dw[i][j];
+            }
+            for r in 0..4 {
+                fu[(6 + i, r)] = dt * kf * a[i] / m;
+            }
+        }
+        let torque_rows = [
+            [l * kf / ix, -l * kf / ix, 0.0, 0.0],
+            [l * kf / iy, 0.0, -l * kf / iy, 0.0],
+            [km / iz, -km / iz, km / iz, -km / iz],
+        ];
+        for (i, row) in torque_rows.iter().enumerate() {
+            for (r, &v) in row.iter().enumerate() {
+                fu[(9 + i, r)] = dt * v;
+            }
+        }
+    }
+}
+
+/// Settings of the paper's quadrotor reaching problem (without obstacles).
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuadrotorTask {
+    /// The dynamics' constants.
+    pub params: QuadrotorParams,
+    /// Running knots (the paper: 49).
+    pub horizon: usize,
+    /// Thrust bounds per rotor (N): the paper's `[0, 5]`.
+    pub u_min: f64,
+    /// Upper thrust bound per rotor (N).
+    pub u_max: f64,
+    /// Control weight in `dt w |u|^2` (the paper: 1).
+    pub control_weight: f64,
+    /// Terminal weight in `w |x_T - x*|^2` (the paper: 1000).
+    pub terminal_weight: f64,
+    /// Goal state `x*` (the paper: position (1.75, 1.75, 1.75), all else 0).
+    pub goal: [f64; 12],
+}
+
+impl Default for QuadrotorTask {
+    fn default() -> Self {
+        let mut goal = [0.0; 12];
+        goal[..3].copy_from_slice(&[1.75, 1.75, 1.75]);
+        Self {
+            params: QuadrotorParams::default(),
+            horizon: 49,
+            u_min: 0.0,
+            u_max: 5.0,
+            control_weight: 1.0,
+            terminal_weight: 1000.0,
+            goal,
+        }
+    }
+}
+
+/// The paper's quadrotor problem from `x0`: running cost `dt |u|^2`, terminal `1000 |x_T - x*|^2`,
+/// thrusts in `[0, 5]`.
+///
+/// # Errors
+/// [`DynamicsError`] for bad settings or a bad `x0`.
+pub fn paper_quadrotor_problem(
+    x0: DVector<f64>,
+    task: &QuadrotorTask,
+) -> Result<Problem, DynamicsError> {
+    let dyn_model = Arc::new(Quadrotor::new(task.params)?);
+    let cost = Arc::new(QuadraticRunningCost::effort(
+        task.params.dt,
+        12,
+        4,
+        task.control_weight,
+        false,
+    )?);
+    let bounds = ControlBounds::uniform(4, task.u_min, task.u_max)?;
+    let model = RunningModel::new(dyn_model, cost, Some(bounds));
+    let terminal = Arc::new(QuadraticTerminalCost::new(
+        DVector::from_element(12, task.terminal_weight),
+        DVector::from_row_slice(&task.goal),
+        false,
+    )?);
+    Ok(Problem::uniform(x0, task.horizon, model, terminal)?)
+}

@@ -1,0 +1,126 @@
+//! Per-iteration observers: a recorder, a verbose printer, and the trait to plug in your own.
+
+use std::io::Write;
+
+use serde::{Deserialize, Serialize};
+
+/// What a solver reports after each completed iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IterationInfo {
+    /// Iteration index, from 0.
+    pub iter: usize,
+    /// Cost of the current iterate after the line search.
+    pub cost: f64,
+    /// Stopping criterion `|d1 + d2/2|` (expected improvement of a full step).
+    pub stop: f64,
+    /// Accepted step length (the smallest one tried when none was accepted).
+    pub step: f64,
+    /// Whether a step was accepted.
+    pub accepted: bool,
+    /// Regularisation after its update.
+    pub preg: f64,
+    /// Largest gap (infinity norm) at the linearisation point.
+    pub ffeas: f64,
+    /// Linear term `d1` of the expected improvement.
+    pub d1: f64,
+    /// Quadratic term `d2` of the expected improvement.
+    pub d2: f64,
+}
+
+/// How often an observer wants to hear about iterations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ObserverMode {
+    /// Every iteration.
+    #[default]
+    Always,
+    /// Every `n`-th iteration (and the first).
+    Every(usize),
+    /// Never.
+    Never,
+}
+
+impl ObserverMode {
+    /// Whether iteration `iter` is to be observed.
+    pub fn wants(self, iter: usize) -> bool {
+        match self {
+            Self::Always => true,
+            Self::Every(n) => n > 0 && iter.is_multiple_of(n),
+            Self::Never => false,
+        }
+    }
+}
+
+/// Receives solver iterations.
+pub trait Observer {
+    /// Called after every completed iteration.
+    fn observe(&mut self, info: &IterationInfo);
+}
+
+/// Observes nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn observe(&mut self, _info: &IterationInfo) {}
+}
+
+/// Keeps every iteration in memory.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Recorder {
+    /// The iterations, in order.
+    pub history: Vec<IterationInfo>,
+}
+
+impl Observer for Recorder {
+    fn observe(&mut self, info: &IterationInfo) {
+        self.history.push(*info);
+    }
+}
+
+/// Writes a Crocoddyl-style table row per observed iteration to a writer (e.g. `std::io::stderr()`).
+///
+/// Write errors are ignored: logging never stops a solve.
+#[derive(Debug)]
+pub struct VerbosePrinter<W: Write> {
+    out: W,
+    mode: ObserverMode,
+    rows: usize,
+}
+
+impl<W: Write> VerbosePrinter<W> {
+    /// A printer writing to `out`.
+    pub fn new(out: W, mode: ObserverMode) -> Self {
+        Self { out, mode, rows: 0 }
+    }
+
+    /// Gives the writer back.
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+impl<W: Write> Observer for VerbosePrinter<W> {
+    fn observe(&mut self, info: &IterationInfo) {
+        if !self.mode.wants(info.iter) {
+            return;
+        }
+        if self.rows.is_multiple_of(10) {
+            let _ = writeln!(
+                self.out,
+                "iter  cost          stop          step      preg      ffeas"
+            );
+        }
+        self.rows += 1;
+        let _ = writeln!(
+            self.out,
+            "{:4}  {:.6e}  {:.6e}  {:.4e}  {:.2e}  {:.2e}",
+            info.iter, info.cost, info.stop, info.step, info.preg, info.ffeas
+        );
+    }
+}
+
+impl<T: Observer + ?Sized> Observer for &mut T {
+    fn observe(&mut self, info: &IterationInfo) {
+        (**self).observe(info);
+    }
+}
