@@ -3,8 +3,8 @@
 
 use ocp_core::Problem;
 
-use crate::cholesky;
-use crate::workspace::{Workspace, inf_norm, is_bad};
+use crate::workspace::{Workspace, inf_norm};
+use crate::{cholesky, dense};
 
 /// The backward pass failed: `Quu` (or the free block) not positive definite, or non-finite values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,25 +67,60 @@ pub(crate) fn backward_pass(
     }
     ws.vx[horizon].copy_from(&ws.terminal_derivs.lx);
     if !is_feasible {
-        let (vx, vxx, fs) = (&mut ws.vx[horizon], &ws.vxx[horizon], &ws.fs[horizon]);
-        vx.gemv(1.0, vxx, fs, 1.0);
+        dense::gemv_n(
+            nx,
+            ws.vxx[horizon].as_slice(),
+            ws.fs[horizon].as_slice(),
+            ws.vx[horizon].as_mut_slice(),
+        );
     }
+    let nu = ws.nu;
     for t in (0..horizon).rev() {
-        let (vx_next, vxx_next) = (&ws.vx[t + 1], &ws.vxx[t + 1]);
-        let (fx, fu, d) = (&ws.fx[t], &ws.fu[t], &ws.cost_derivs[t]);
-        ws.fxt_vxx.gemm_tr(1.0, fx, vxx_next, 0.0);
-        ws.fut_vxx.gemm_tr(1.0, fu, vxx_next, 0.0);
-        ws.qx.copy_from(&d.lx);
-        ws.qx.gemv_tr(1.0, fx, vx_next, 1.0);
-        ws.qu[t].copy_from(&d.lu);
-        ws.qu[t].gemv_tr(1.0, fu, vx_next, 1.0);
-        ws.qxx.copy_from(&d.lxx);
-        ws.qxx.gemm(1.0, &ws.fxt_vxx, fx, 1.0);
-        ws.qxu.copy_from(&d.lxu);
-        ws.qxu.gemm(1.0, &ws.fxt_vxx, fu, 1.0);
-        ws.quu.copy_from(&d.luu);
-        ws.quu.gemm(1.0, &ws.fut_vxx, fu, 1.0);
-        for i in 0..ws.nu {
+        {
+            let (vx_next, vxx_next) = (ws.vx[t + 1].as_slice(), ws.vxx[t + 1].as_slice());
+            let (fx, fu, d) = (ws.fx[t].as_slice(), ws.fu[t].as_slice(), &ws.cost_derivs[t]);
+            let (fxt, fut) = (ws.fxt.as_mut_slice(), ws.fut.as_mut_slice());
+            dense::transpose(nx, nx, fx, fxt);
+            dense::transpose(nx, nu, fu, fut);
+            // W = Vxx' Fx and Wu = Vxx' Fu, then Fx^T W, Fx^T Wu, Fu^T Wu.
+            dense::gemm_nn(nx, nx, nx, vxx_next, fx, ws.vxx_fx.as_mut_slice(), false);
+            dense::gemm_nn(nx, nx, nu, vxx_next, fu, ws.vxx_fu.as_mut_slice(), false);
+            ws.qxx.copy_from(&d.lxx);
+            dense::gemm_nn(
+                nx,
+                nx,
+                nx,
+                fxt,
+                ws.vxx_fx.as_slice(),
+                ws.qxx.as_mut_slice(),
+                true,
+            );
+            ws.qxu.copy_from(&d.lxu);
+            dense::gemm_nn(
+                nx,
+                nx,
+                nu,
+                fxt,
+                ws.vxx_fu.as_slice(),
+                ws.qxu.as_mut_slice(),
+                true,
+            );
+            ws.quu.copy_from(&d.luu);
+            dense::gemm_nn(
+                nu,
+                nx,
+                nu,
+                fut,
+                ws.vxx_fu.as_slice(),
+                ws.quu.as_mut_slice(),
+                true,
+            );
+            ws.qx.copy_from(&d.lx);
+            dense::gemv_n(nx, fxt, vx_next, ws.qx.as_mut_slice());
+            ws.qu[t].copy_from(&d.lu);
+            dense::gemv_n(nu, fut, vx_next, ws.qu[t].as_mut_slice());
+        }
+        for i in 0..nu {
             ws.quu[(i, i)] += preg;
         }
 
@@ -95,27 +130,34 @@ pub(crate) fn backward_pass(
             _ => unconstrained_gains(ws, t)?,
         }
 
-        let vx = &mut ws.vx[t];
-        let vxx = &mut ws.vxx[t];
-        vx.copy_from(&ws.qx);
-        vxx.copy_from(&ws.qxx);
-        if ws.nu > 0 {
-            ws.quuk[t].gemv(1.0, &ws.quu, &ws.k[t], 0.0);
-            vx.gemv_tr(-1.0, &ws.gain[t], &ws.qu[t], 1.0);
-            vxx.gemm(-1.0, &ws.qxu, &ws.gain[t], 1.0);
+        let vx = ws.vx[t].as_mut_slice();
+        let vxx = ws.vxx[t].as_mut_slice();
+        vx.copy_from_slice(ws.qx.as_slice());
+        vxx.copy_from_slice(ws.qxx.as_slice());
+        if nu > 0 {
+            // Quu k, Vx -= K^T Qu, Vxx -= Qxu K.
+            let quuk = ws.quuk[t].as_mut_slice();
+            quuk.fill(0.0);
+            dense::gemv_n(nu, ws.quu.as_slice(), ws.k[t].as_slice(), quuk);
+            let gain = ws.gain[t].as_slice();
+            let qu = ws.qu[t].as_slice();
+            for (j, kj) in gain.chunks_exact(nu).enumerate() {
+                vx[j] -= dense::dot(kj, qu);
+            }
+            dense::gemm_nn_sub(nx, nu, nx, ws.qxu.as_slice(), gain, vxx);
         }
         for j in 0..nx {
             for i in (j + 1)..nx {
-                let s = 0.5 * (vxx[(i, j)] + vxx[(j, i)]);
-                vxx[(i, j)] = s;
-                vxx[(j, i)] = s;
+                let s = 0.5 * (vxx[i + j * nx] + vxx[j + i * nx]);
+                vxx[i + j * nx] = s;
+                vxx[j + i * nx] = s;
             }
-            vxx[(j, j)] += preg;
+            vxx[j + j * nx] += preg;
         }
         if !is_feasible {
-            vx.gemv(1.0, vxx, &ws.fs[t], 1.0);
+            dense::gemv_n(nx, vxx, ws.fs[t].as_slice(), vx);
         }
-        if is_bad(inf_norm(vx.as_slice())) || is_bad(inf_norm(vxx.as_slice())) {
+        if !dense::all_below(vx, 1e30) || !dense::all_below(vxx, 1e30) {
             return Err(BackwardFailure);
         }
     }
@@ -164,18 +206,21 @@ fn box_gains(
     let free = ws.box_qp.free();
     let nf = free.len();
     let hinv = ws.box_qp.hff_inv();
-    ws.gain[t].fill(0.0);
-    for (a, &fa) in free.iter().enumerate() {
-        for j in 0..nx {
+    let gain = ws.gain[t].as_mut_slice();
+    gain.fill(0.0);
+    // K[fa, j] = sum_b Hff^-1[a, b] Qxu[j, fb]; K is nu x nx, Qxu is nx x nu (column-major).
+    let qxu = ws.qxu.as_slice();
+    for (gain_col, j) in gain.chunks_exact_mut(nu).zip(0..nx) {
+        for (a, &fa) in free.iter().enumerate() {
             let mut s = 0.0;
             for (b, &fb) in free.iter().enumerate() {
-                s += hinv[a + b * nf] * ws.qxu[(j, fb)];
+                s += hinv[a + b * nf] * qxu[j + fb * nx];
             }
-            ws.gain[t][(fa, j)] = s;
+            gain_col[fa] = s;
         }
     }
-    for i in 0..nu {
-        ws.k[t][i] = -ws.box_qp.x()[i];
+    for (k, &x) in ws.k[t].iter_mut().zip(ws.box_qp.x()) {
+        *k = -x;
     }
     for &c in ws.box_qp.clamped() {
         ws.qu[t][c] = 0.0;

@@ -126,6 +126,11 @@ impl BoxQp {
         for i in 0..n {
             self.x[i] = xinit[i].min(ub[i]).max(lb[i]);
         }
+        // The objective at the current x: computed once, then carried over from accepted trials (it is a
+        // function of x alone, so this equals recomputing it).
+        let x0 = std::mem::take(&mut self.x);
+        let mut fold = self.objective(h, q, &x0);
+        self.x = x0;
         for _ in 0..self.params.max_iter {
             // Gradient and active set.
             for i in 0..n {
@@ -157,13 +162,6 @@ impl BoxQp {
             if !cholesky::factor(&mut self.llt[..nf * nf], nf) {
                 return Err(BoxQpFailure);
             }
-            for b in 0..nf {
-                for a in 0..nf {
-                    self.col[a] = if a == b { 1.0 } else { 0.0 };
-                }
-                cholesky::solve_in_place(&self.llt[..nf * nf], nf, &mut self.col[..nf]);
-                self.hff_inv[b * nf..(b + 1) * nf].copy_from_slice(&self.col[..nf]);
-            }
             // Free-space gradient qf = q_f + H_ff x_f + H_fc x_c.
             for (a, &fi) in self.free.iter().enumerate() {
                 let mut s = q[fi];
@@ -175,20 +173,16 @@ impl BoxQp {
                 }
                 self.qf[a] = s;
             }
-            // Newton direction on the free set.
+            // Newton direction on the free set: dx_f = -H_ff^-1 qf.
+            self.col[..nf].copy_from_slice(&self.qf[..nf]);
+            cholesky::solve_in_place(&self.llt[..nf * nf], nf, &mut self.col[..nf]);
             self.dx.iter_mut().for_each(|v| *v = 0.0);
             for (a, &fi) in self.free.iter().enumerate() {
-                let mut s = 0.0;
-                for b in 0..nf {
-                    s += self.hff_inv[a + b * nf] * self.qf[b];
-                }
-                self.dx[fi] = -s;
+                self.dx[fi] = -self.col[a];
                 self.g[fi] = -self.qf[a];
             }
             // Projected backtracking line search.
-            let x_old = std::mem::take(&mut self.x);
-            let fold = self.objective(h, q, &x_old);
-            let mut x = x_old;
+            let mut x = std::mem::take(&mut self.x);
             let alphas = std::mem::take(&mut self.params.alphas);
             for &alpha in &alphas {
                 for i in 0..n {
@@ -204,6 +198,7 @@ impl BoxQp {
                 self.xnew = xnew;
                 if accept {
                     x.copy_from_slice(&self.xnew);
+                    fold = fnew;
                     break;
                 }
             }
@@ -211,10 +206,23 @@ impl BoxQp {
             self.x = x;
             let qf_inf = self.qf[..nf].iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if qf_inf <= self.params.th_grad {
-                return Ok(());
+                break;
             }
         }
+        self.invert_free_hessian();
         Ok(())
+    }
+
+    /// `H_ff^-1` from the factor of the last iteration (only the returned free set needs it).
+    fn invert_free_hessian(&mut self) {
+        let nf = self.free.len();
+        for b in 0..nf {
+            for a in 0..nf {
+                self.col[a] = if a == b { 1.0 } else { 0.0 };
+            }
+            cholesky::solve_in_place(&self.llt[..nf * nf], nf, &mut self.col[..nf]);
+            self.hff_inv[b * nf..(b + 1) * nf].copy_from_slice(&self.col[..nf]);
+        }
     }
 }
 

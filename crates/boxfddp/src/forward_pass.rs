@@ -3,8 +3,8 @@
 
 use ocp_core::Problem;
 
-use crate::Variant;
 use crate::workspace::{Workspace, inf_norm, is_bad};
+use crate::{Variant, dense};
 
 /// A trial produced NaN, infinity or values >= 1e30.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,7 +48,12 @@ pub(crate) fn forward_pass(
         for i in 0..ws.nu {
             u[i] = ws.us[t][i] - ws.k[t][i] * alpha;
         }
-        u.gemv(-1.0, &ws.gain[t], &ws.dx, 1.0);
+        dense::gemv_n_sub(
+            ws.nu,
+            ws.gain[t].as_slice(),
+            ws.dx.as_slice(),
+            u.as_mut_slice(),
+        );
         if variant.is_box()
             && let Some(b) = m.bounds.as_ref().filter(|b| b.is_active())
         {

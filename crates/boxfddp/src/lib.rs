@@ -37,6 +37,7 @@
 mod backward_pass;
 mod box_qp;
 mod cholesky;
+mod dense;
 mod error;
 mod forward_pass;
 mod params;

@@ -5,6 +5,7 @@ use ocp_core::{
 };
 
 use crate::backward_pass::{backward_pass, calc, calc_diff};
+use crate::dense::{self, dot};
 use crate::forward_pass::forward_pass;
 use crate::workspace::Workspace;
 use crate::{BoxFddpError, BoxQp, SolverParams, ValidParams, Variant};
@@ -257,19 +258,17 @@ fn run(
     )
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 /// `f^T Vxx g` for the gap terms.
 fn quad_form(
-    ws_tmp: &mut nalgebra::DVector<f64>,
+    tmp: &mut nalgebra::DVector<f64>,
     vxx: &nalgebra::DMatrix<f64>,
     f: &nalgebra::DVector<f64>,
     g: &nalgebra::DVector<f64>,
 ) -> f64 {
-    ws_tmp.gemv(1.0, vxx, g, 0.0);
-    dot(f.as_slice(), ws_tmp.as_slice())
+    let tmp = tmp.as_mut_slice();
+    tmp.fill(0.0);
+    dense::gemv_n(f.len(), vxx.as_slice(), g.as_slice(), tmp);
+    dot(f.as_slice(), tmp)
 }
 
 /// FDDP: the gap-free parts `dg = sum Qu k`, `dq = -sum k Quu k` plus the gaps' contributions, once per
@@ -306,8 +305,7 @@ fn fddp_expected_improvement(ws: &mut Workspace, is_feasible: bool, imp: &mut Im
             for i in 0..ws.nx {
                 ws.dx[i] = ws.xs[t][i] - ws.xs_try[t][i];
             }
-            ws.tmp_x.gemv(1.0, &ws.vxx[t], &ws.dx, 0.0);
-            dv -= dot(ws.fs[t].as_slice(), ws.tmp_x.as_slice());
+            dv -= quad_form(&mut ws.tmp_x, &ws.vxx[t], &ws.fs[t], &ws.dx);
         }
     }
     imp.d1 = imp.dg + dv;

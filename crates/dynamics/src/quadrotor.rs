@@ -198,17 +198,23 @@ impl Dynamics for Quadrotor {
             [-(ix - iz) * w3 / iy, 0.0, -(ix - iz) * w1 / iy],
             [-(iy - ix) * w2 / iz, -(iy - ix) * w1 / iz, 0.0],
         ];
-        fx.fill_with_identity();
-        fu.fill(0.0);
+        // Column-major writes: entry (r, c) of fx is fxs[r + 12 c].
+        let fxs = fx.as_mut_slice();
+        fxs.fill(0.0);
+        for i in 0..12 {
+            fxs[i + 12 * i] = 1.0;
+        }
+        let fus = fu.as_mut_slice();
+        fus.fill(0.0);
         for i in 0..3 {
-            fx[(i, 6 + i)] = dt;
-            fx[(3 + i, 9 + i)] = dt;
+            fxs[i + 12 * (6 + i)] = dt;
+            fxs[(3 + i) + 12 * (9 + i)] = dt;
             for j in 0..3 {
-                fx[(6 + i, 3 + j)] = dt * thrust * da[i][j] / m;
-                fx[(9 + i, 9 + j)] += dt * dw[i][j];
+                fxs[(6 + i) + 12 * (3 + j)] = dt * thrust * da[i][j] / m;
+                fxs[(9 + i) + 12 * (9 + j)] += dt * dw[i][j];
             }
             for r in 0..4 {
-                fu[(6 + i, r)] = dt * kf * a[i] / m;
+                fus[(6 + i) + 12 * r] = dt * kf * a[i] / m;
             }
         }
         let torque_rows = [
@@ -218,7 +224,7 @@ impl Dynamics for Quadrotor {
         ];
         for (i, row) in torque_rows.iter().enumerate() {
             for (r, &v) in row.iter().enumerate() {
-                fu[(9 + i, r)] = dt * v;
+                fus[(9 + i) + 12 * r] = dt * v;
             }
         }
     }

@@ -55,11 +55,11 @@ impl CostDerivatives {
 
     /// Sets every entry to zero.
     pub fn fill_zero(&mut self) {
-        self.lx.fill(0.0);
-        self.lu.fill(0.0);
-        self.lxx.fill(0.0);
-        self.lxu.fill(0.0);
-        self.luu.fill(0.0);
+        self.lx.as_mut_slice().fill(0.0);
+        self.lu.as_mut_slice().fill(0.0);
+        self.lxx.as_mut_slice().fill(0.0);
+        self.lxu.as_mut_slice().fill(0.0);
+        self.luu.as_mut_slice().fill(0.0);
     }
 }
 
@@ -98,8 +98,8 @@ impl TerminalDerivatives {
 
     /// Sets every entry to zero.
     pub fn fill_zero(&mut self) {
-        self.lx.fill(0.0);
-        self.lxx.fill(0.0);
+        self.lx.as_mut_slice().fill(0.0);
+        self.lxx.as_mut_slice().fill(0.0);
     }
 }
 
