@@ -24,10 +24,16 @@
 //! # Ok::<(), memory_of_motion::MomError>(())
 //! ```
 
+mod dataset;
+pub mod dataset_file;
 mod error;
+mod generate;
 mod problems;
+pub mod scenarios;
 mod solve;
 
+pub use dataset::{Dataset, npy_bytes};
 pub use error::MomError;
+pub use generate::{GenerationParams, NoProgress, Progress, Scenario, generate};
 pub use problems::{ProblemKind, with_bounds};
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve};

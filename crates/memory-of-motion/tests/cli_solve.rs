@@ -262,3 +262,77 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn interrupted_generation_leaves_no_file_behind() {
+    let dir = std::env::temp_dir().join(format!("mom-interrupt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("big.momd");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mom"))
+        .args([
+            "generate",
+            "cartpole",
+            "--starts",
+            "100000",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let entries: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(Result::ok)
+        .collect();
+    assert!(
+        entries.is_empty(),
+        "left behind: {:?}",
+        entries.iter().map(|e| e.file_name()).collect::<Vec<_>>()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn generate_then_refuse_a_foreign_file() {
+    let dir = std::env::temp_dir().join(format!("mom-gen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("zero.momd");
+    let (code, _, err) = mom(&[
+        "generate",
+        "cartpole",
+        "--zero-start",
+        "--starts",
+        "2",
+        "--per-start",
+        "1",
+        "--seed",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--npy",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.exists() && dir.join("states.npy").exists() && dir.join("controls.npy").exists());
+    let first = std::fs::read(&out).unwrap();
+    let (code, _, _) = mom(&[
+        "generate",
+        "cartpole",
+        "--zero-start",
+        "--starts",
+        "2",
+        "--per-start",
+        "1",
+        "--seed",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(std::fs::read(&out).unwrap(), first, "same seed, same bytes");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
