@@ -1,6 +1,9 @@
-//! Training throughput (samples per second, one epoch) at the paper's quadrotor sizes:
-//! input 12 (start state), outputs 50x12 = 600 (states) and 49x4 = 196 (controls), ~5000
-//! samples, 6 clusters.
+//! Training throughput at the paper's quadrotor sizes: input 12 (start state), outputs
+//! 50x12 = 600 (states) and 49x4 = 196 (controls), 5000 samples, 6 clusters.
+//!
+//! Each iteration is a complete `fit` of `EPOCHS` epochs with the default 10% validation split
+//! (standardisation, initialisation, shuffles, validation passes included); the reported
+//! throughput counts training samples processed: `EPOCHS * 4500` per iteration.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -10,6 +13,8 @@ use moe::{GatingNetwork, KnnParams, Matrix, MlpParams, NoObserver};
 
 const N: usize = 5000;
 const D: usize = 12;
+const EPOCHS: usize = 5;
+const N_TRAIN: usize = 4500;
 
 /// Deterministic values in [-1, 1).
 fn values(n: usize, salt: u64) -> Vec<f64> {
@@ -29,11 +34,11 @@ fn bench(c: &mut Criterion) {
     let controls = Matrix::new(N, 196, values(N * 196, 3)).unwrap();
     let labels: Vec<usize> = (0..N).map(|i| i % 6).collect();
 
-    let mut g = c.benchmark_group("train_one_epoch_5000");
+    let mut g = c.benchmark_group("train_5000");
     g.sample_size(10);
     g.warm_up_time(Duration::from_secs(1));
-    g.measurement_time(Duration::from_secs(4));
-    g.throughput(Throughput::Elements(N as u64));
+    g.measurement_time(Duration::from_secs(6));
+    g.throughput(Throughput::Elements((EPOCHS * N_TRAIN) as u64));
     let cases: [(&str, Vec<usize>, &Matrix, usize); 6] = [
         ("mlp_12-200-200-600_b64", vec![200, 200], &states, 64),
         ("mlp_12-200-200-600_b256", vec![200, 200], &states, 256),
@@ -46,22 +51,27 @@ fn bench(c: &mut Criterion) {
         let p = MlpParams::new()
             .hidden_layers(hidden)
             .batch_size(batch)
-            .max_epochs(1)
-            .validation_fraction(0.0)
+            .max_epochs(EPOCHS)
+            .patience(EPOCHS)
             .check()
             .unwrap();
         g.bench_function(name, |b| b.iter(|| black_box(p.fit(&x, y).unwrap())));
     }
     let gp = MlpParams::gating()
-        .max_epochs(1)
-        .validation_fraction(0.0)
+        .max_epochs(EPOCHS)
+        .patience(EPOCHS)
         .check()
         .unwrap();
     g.bench_function("gate_12-100-6_b64", |b| {
         b.iter(|| black_box(GatingNetwork::fit(&gp, &x, &labels, 6, &mut NoObserver).unwrap()))
     });
+    g.finish();
+    // KNN "training" is the choice of k on a 20% split: 1000 queries against 4000 samples.
+    let mut g = c.benchmark_group("knn_5000");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(N as u64));
     let kp = KnnParams::new().check().unwrap();
-    g.bench_function("knn_select_k_1-10", |b| {
+    g.bench_function("select_k_1-10", |b| {
         b.iter(|| black_box(kp.fit(&x, &states).unwrap()))
     });
     g.finish();

@@ -58,6 +58,7 @@
 
 pub mod adam;
 mod error;
+mod exp_log;
 pub mod gating;
 pub mod knn;
 pub mod loss;

@@ -1,6 +1,7 @@
 //! Training losses and their gradients with respect to the network output.
 
 use crate::error::{MoeError, check_len};
+use crate::exp_log::{exp, ln};
 
 /// Mean squared error over all entries, `mean((pred - target)^2)`; if `grad` is given it is
 /// overwritten with `d loss / d pred`.
@@ -43,7 +44,7 @@ pub fn log_sum_exp(z: &[f64]) -> f64 {
     if !max.is_finite() {
         return max;
     }
-    max + z.iter().map(|&v| (v - max).exp()).sum::<f64>().ln()
+    max + ln(z.iter().map(|&v| exp(v - max)).sum::<f64>())
 }
 
 /// Softmax of `z` in place (stable: the maximum is subtracted first).
@@ -51,7 +52,7 @@ pub fn softmax_in_place(z: &mut [f64]) {
     let max = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut sum = 0.0;
     for v in z.iter_mut() {
-        *v = (*v - max).exp();
+        *v = exp(*v - max);
         sum += *v;
     }
     z.iter_mut().for_each(|v| *v /= sum);
@@ -94,7 +95,7 @@ pub fn softmax_cross_entropy(
         if let Some(g) = grad.as_deref_mut() {
             let gi = &mut g[i * n_classes..(i + 1) * n_classes];
             for (gv, &zv) in gi.iter_mut().zip(z) {
-                *gv = (zv - lse).exp() * inv;
+                *gv = exp(zv - lse) * inv;
             }
             gi[y] -= inv;
         }

@@ -52,6 +52,28 @@ pub fn cluster_members(labels: &[usize]) -> Result<Vec<Vec<usize>>, MoeError> {
     Ok(members)
 }
 
+fn check_parts<E: Regressor>(gate: &GatingNetwork, experts: &[E]) -> Result<(), MoeError> {
+    check_len(
+        "expert count (must equal gate classes)",
+        gate.n_classes(),
+        experts.len(),
+    )?;
+    let m = experts.first().map_or(0, Regressor::n_outputs);
+    for e in experts {
+        check_len(
+            "expert inputs (must equal gate inputs)",
+            gate.n_inputs(),
+            e.n_inputs(),
+        )?;
+        check_len(
+            "expert outputs (must agree across experts)",
+            m,
+            e.n_outputs(),
+        )?;
+    }
+    Ok(())
+}
+
 impl<E: Regressor> MixtureOfExperts<E> {
     /// Assemble from a trained gate and one expert per gate class.
     ///
@@ -59,25 +81,13 @@ impl<E: Regressor> MixtureOfExperts<E> {
     /// [`MoeError::DimensionMismatch`] if the expert count differs from the gate's class count,
     /// or the experts' input/output dimensions disagree with each other or the gate.
     pub fn from_parts(gate: GatingNetwork, experts: Vec<E>) -> Result<Self, MoeError> {
-        check_len(
-            "expert count (must equal gate classes)",
-            gate.n_classes(),
-            experts.len(),
-        )?;
-        let m = experts.first().map_or(0, Regressor::n_outputs);
-        for e in &experts {
-            check_len(
-                "expert inputs (must equal gate inputs)",
-                gate.n_inputs(),
-                e.n_inputs(),
-            )?;
-            check_len(
-                "expert outputs (must agree across experts)",
-                m,
-                e.n_outputs(),
-            )?;
-        }
+        check_parts(&gate, &experts)?;
         Ok(Self { gate, experts })
+    }
+
+    /// Check the dimensions of a (possibly deserialised) mixture.
+    pub(crate) fn validate_parts(&self) -> Result<(), MoeError> {
+        check_parts(&self.gate, &self.experts)
     }
 
     /// Train with caller-supplied experts: for every cluster `c`,

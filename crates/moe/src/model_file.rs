@@ -128,7 +128,7 @@ where
     }
 }
 
-impl<E: StoredModel + Regressor + Clone> StoredModel for MixtureOfExperts<E> {
+impl<E: StoredModel + Regressor> StoredModel for MixtureOfExperts<E> {
     fn kind() -> String {
         format!("mixture-of-experts({})", E::kind())
     }
@@ -137,7 +137,7 @@ impl<E: StoredModel + Regressor + Clone> StoredModel for MixtureOfExperts<E> {
         for e in self.experts() {
             e.validate()?;
         }
-        MixtureOfExperts::from_parts(self.gate().clone(), self.experts().to_vec()).map(|_| ())
+        self.validate_parts()
     }
 }
 
