@@ -122,6 +122,7 @@ impl GatingNetwork {
     /// Check that a deserialised model is self-consistent.
     pub(crate) fn validate(&self) -> Result<(), MoeError> {
         self.mlp.validate()?;
+        self.input.validate()?;
         check_len(
             "stored gate standardiser",
             self.mlp.n_inputs(),

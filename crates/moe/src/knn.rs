@@ -226,6 +226,7 @@ impl KnnRegressor {
 
     /// Check that a deserialised model is self-consistent.
     pub(crate) fn validate(&self) -> Result<(), MoeError> {
+        self.input.validate()?;
         check_len("stored KNN targets", self.x.rows(), self.y.rows())?;
         check_len("stored KNN standardiser", self.x.cols(), self.input.dim())?;
         if self.k == 0 || self.k > self.x.rows() {
@@ -253,6 +254,7 @@ impl Regressor for KnnRegressor {
 
     fn predict_into(&self, x: &[f64], out: &mut [f64]) -> Result<(), MoeError> {
         check_len("output length", self.n_outputs(), out.len())?;
+        check_len("stored KNN targets", self.x.rows(), self.y.rows())?;
         let nb = self.neighbors(x)?;
         out.fill(0.0);
         for &j in &nb {

@@ -173,10 +173,15 @@ impl<E: Regressor> MixtureOfExperts<E> {
             .into_iter()
             .take(top)
             .map(|c| {
+                let expert = self.experts.get(c).ok_or(MoeError::DimensionMismatch {
+                    what: "gate class (expected < expert count)",
+                    expected: self.experts.len(),
+                    got: c,
+                })?;
                 Ok(RankedPrediction {
                     cluster: c,
                     probability: p[c],
-                    output: self.experts[c].predict(x)?,
+                    output: expert.predict(x)?,
                 })
             })
             .collect()

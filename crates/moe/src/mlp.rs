@@ -71,12 +71,12 @@ impl Mlp {
 
     /// Input dimension.
     pub fn n_inputs(&self) -> usize {
-        self.sizes[0]
+        self.sizes.first().copied().unwrap_or(0)
     }
 
     /// Output dimension.
     pub fn n_outputs(&self) -> usize {
-        self.sizes[self.sizes.len() - 1]
+        self.sizes.last().copied().unwrap_or(0)
     }
 
     /// Number of trainable parameters.
@@ -204,6 +204,18 @@ impl Mlp {
     }
 
     fn check_workspace(&self, ws: &MlpWorkspace, n: usize) -> Result<(), MoeError> {
+        // Guards networks deserialised without `validate` as well.
+        if self.sizes.len() < 2 {
+            return Err(MoeError::InvalidParam {
+                name: "layer sizes",
+                reason: format!("need at least input and output sizes, got {:?}", self.sizes),
+            });
+        }
+        check_len(
+            "parameter count",
+            param_count(&self.sizes),
+            self.params.len(),
+        )?;
         if ws.sizes != self.sizes {
             return Err(MoeError::DimensionMismatch {
                 what: "workspace layer count/sizes (workspace made for another network)",

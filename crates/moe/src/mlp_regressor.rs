@@ -89,6 +89,8 @@ impl MlpRegressor {
     /// Check that a deserialised model is self-consistent.
     pub(crate) fn validate(&self) -> Result<(), MoeError> {
         self.mlp.validate()?;
+        self.input.validate()?;
+        self.output.validate()?;
         check_len(
             "stored input standardiser",
             self.mlp.n_inputs(),

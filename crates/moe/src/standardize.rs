@@ -95,6 +95,19 @@ impl Standardizer {
         &self.scale
     }
 
+    /// Check a deserialised standardiser: equal lengths, finite means, positive finite scales.
+    pub(crate) fn validate(&self) -> Result<(), MoeError> {
+        check_len("standardizer scales", self.mean.len(), self.scale.len())?;
+        check_finite("standardizer means", &self.mean, 1)?;
+        if let Some(i) = self.scale.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(MoeError::InvalidParam {
+                name: "standardizer scale",
+                reason: format!("scale {i} is {}, must be finite and > 0", self.scale[i]),
+            });
+        }
+        Ok(())
+    }
+
     /// Standardise one sample in place.
     ///
     /// # Errors

@@ -230,6 +230,28 @@ fn refuses_foreign_and_damaged_files() {
         "{err}"
     );
 
+    // A zero standardisation scale is refused too.
+    write_model(&p, &m, "s", Encoding::Json).unwrap();
+    let (mut h, payload) = split(&std::fs::read(&p).unwrap());
+    let mut model: serde_json::Value = serde_json::from_slice(&payload).unwrap();
+    model["input"]["scale"][0] = serde_json::json!(0.0);
+    let payload = serde_json::to_vec(&model).unwrap();
+    h["payload_len"] = serde_json::json!(payload.len());
+    h["payload_fnv1a64"] = serde_json::json!(format!("{:016x}", fnv(&payload)));
+    std::fs::write(&bad, join(&h, &payload)).unwrap();
+    let err = read_model::<MlpRegressor>(&bad, None).unwrap_err();
+    assert!(
+        matches!(&err, MoeError::Corrupt { reason, .. } if reason.contains("scale")),
+        "{err}"
+    );
+
+    // Deserialising around `read_model` skips validation, but predicting still errors cleanly.
+    let mut raw: serde_json::Value = serde_json::to_value(&m).unwrap();
+    raw["mlp"]["params"].as_array_mut().unwrap().pop();
+    let broken: MlpRegressor = serde_json::from_value(raw).unwrap();
+    let err = broken.predict(&[0.0, 0.0]).unwrap_err();
+    assert!(matches!(err, MoeError::DimensionMismatch { .. }), "{err}");
+
     // Not a model file at all; a missing file.
     std::fs::write(&bad, b"\x00\x01\x02binary junk without newline").unwrap();
     assert!(matches!(
