@@ -1,8 +1,11 @@
 //! Parameter counts, and sizing a single-MLP baseline to the capacity of a mixture of experts.
 //!
-//! The paper compares methods of matching capacity: on the quadrotor, one MLP each for states
-//! (`12 -> 200 -> 200 -> 600`) and controls (`12 -> 200 -> 200 -> 196`) has 245,596 parameters
-//! against the mixture's 252,472.
+//! The paper compares methods of matched capacity. On the quadrotor it reports 245,596
+//! parameters for the single MLPs, which is exactly one MLP each for states
+//! (`12 -> 200 -> 200 -> 600`) and controls (`12 -> 200 -> 200 -> 196`), i.e. two hidden layers
+//! of 200 (the text says one). It reports 252,472 for the mixture; six clusters with a
+//! `12 -> 50 -> 600` and a `12 -> 50 -> 196` expert each and a `12 -> 100 -> 6` gate give
+//! 253,282 ([`mixture_param_count`]), and no obvious variant reproduces the paper's figure.
 
 use crate::error::MoeError;
 use crate::mlp::param_count;
@@ -87,6 +90,10 @@ mod tests {
         // Two 2x200 MLPs for the quadrotor's 50x12 states and 49x4 controls.
         let n = mlp_param_count(12, &[200, 200], 600) + mlp_param_count(12, &[200, 200], 196);
         assert_eq!(n, 245_596);
+        assert_eq!(
+            mixture_param_count(12, 6, &[50], &[600, 196], &[100]),
+            253_282
+        );
     }
 
     #[test]
