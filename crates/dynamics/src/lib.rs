@@ -9,6 +9,8 @@
 //! - [`Quadrotor`]: the paper's 12-D quadrotor with four rotor thrusts, with [`paper_quadrotor_problem`]
 //!   (no obstacles yet).
 //! - [`CrocoddylCartpole`]: Crocoddyl's own cart-pole example (symplectic Euler, `theta = 0` upright).
+//! - [`Maze`]: the paper's quadrotor maze (three capsules through the origin), its collision penalty with
+//!   gradients from parry3d contacts, and [`quadrotor_maze_problem`].
 //!
 //! Every derivative is checked against finite differences by property tests
 //! (`tests/finite_differences.rs`).
@@ -29,6 +31,7 @@ mod cartpole;
 mod costs;
 mod crocoddyl_cartpole;
 mod error;
+mod maze;
 mod pendulum;
 mod quadrotor;
 
@@ -41,5 +44,9 @@ pub use crocoddyl_cartpole::{
     CrocoddylCartpole, CrocoddylCartpoleParams, crocoddyl_cartpole_problem,
 };
 pub use error::DynamicsError;
+pub use maze::{
+    CollisionCost, Maze, MazeRunningCost, MazeTask, MazeTerminalCost, ObstacleContact,
+    quadrotor_maze_problem,
+};
 pub use pendulum::{Pendulum, PendulumParams, pendulum_swingup_problem};
 pub use quadrotor::{Quadrotor, QuadrotorParams, QuadrotorTask, paper_quadrotor_problem};
