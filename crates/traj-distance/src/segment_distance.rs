@@ -151,13 +151,35 @@ pub(crate) fn seg_dist2_dir_n<const M: usize>(
 pub fn segment_distance_squared(p0: &[f64], p1: &[f64], q0: &[f64], q1: &[f64]) -> f64 {
     let m = p0.len().min(p1.len()).min(q0.len()).min(q1.len());
     let (p0, p1, q0, q1) = (&p0[..m], &p1[..m], &q0[..m], &q1[..m]);
-    let mut d1 = Vec::with_capacity(m);
-    let mut d2 = Vec::with_capacity(m);
-    d1.extend(p1.iter().zip(p0).map(|(x, y)| x - y));
-    d2.extend(q1.iter().zip(q0).map(|(x, y)| x - y));
-    let ia = inv_len2(dot(&d1, &d1));
-    let ie = inv_len2(dot(&d2, &d2));
-    seg_dist2_dir(p0, &d1, ia, q0, &d2, ie)
+    // Same operations in the same order as the precomputed-direction kernel (bitwise-identical results), without
+    // allocating.
+    let mut a = 0.0;
+    let mut e = 0.0;
+    for k in 0..m {
+        let d1 = p1[k] - p0[k];
+        let d2 = q1[k] - q0[k];
+        a += d1 * d1;
+        e += d2 * d2;
+    }
+    let (ia, ie) = (inv_len2(a), inv_len2(e));
+    let mut b = 0.0;
+    let mut c = 0.0;
+    let mut f = 0.0;
+    for k in 0..m {
+        let (d1, d2) = (p1[k] - p0[k], q1[k] - q0[k]);
+        let r = p0[k] - q0[k];
+        b += d1 * d2;
+        c += d1 * r;
+        f += d2 * r;
+    }
+    solve(ia, ie, b, c, f, |s, t| {
+        let mut sum = 0.0;
+        for k in 0..m {
+            let v = (p0[k] - q0[k]) + s * (p1[k] - p0[k]) - t * (q1[k] - q0[k]);
+            sum += v * v;
+        }
+        sum
+    })
 }
 
 /// Closest (Euclidean) distance between the segments `[p0, p1]` and `[q0, q1]` in R^M.
