@@ -14,7 +14,7 @@ use crate::trajectories::Polylines;
 ///
 /// ```
 /// use traj_distance::matrix_bytes;
-/// // 8454 trajectories x 24 segments as f32: about 76.9 GiB, far too much.
+/// // 8454 trajectories x 24 segments as f32: about 76.7 GiB, far too much.
 /// assert_eq!(matrix_bytes::<f32>(8454 * 24), 4 * (202_896u128 * 202_895 / 2));
 /// ```
 pub fn matrix_bytes<F: Element>(n_items: usize) -> u128 {
