@@ -64,13 +64,13 @@ fn close(a: f64, b: f64) -> bool {
 fn check(n: usize, lower: &[f32], expected: &str) {
     let exp = parse_expected(expected);
     let bars = rips_lower_f32(n, lower, &RipsOptions::new().max_dim(1)).unwrap();
-    for dim in 0..=1 {
+    for (dim, want) in exp.iter().enumerate().take(2) {
         let mut got: Vec<(f64, f64)> = bars
             .intervals(dim)
             .iter()
             .map(|i| (i.birth, i.death))
             .collect();
-        let mut want = exp[dim].clone();
+        let mut want = want.clone();
         let key = |x: &(f64, f64)| (x.0, x.1);
         got.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
         want.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
