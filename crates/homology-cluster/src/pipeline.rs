@@ -1,0 +1,278 @@
+//! The clustering pipeline: preprocess, segment matrix of a subsample, persistent homology, half-life rule,
+//! pairwise trajectory distances of all trajectories, single linkage.
+
+use std::time::Instant;
+
+use serde::Serialize;
+use traj_distance::{
+    DistanceOptions, JoinMode, Polylines, Preprocess, Trajectories, count_joined_pairs,
+    pairwise_trajectory_distances, segment_distance_matrix,
+};
+
+use crate::error::HomologyClusterError;
+use crate::filtration::filtration_subset;
+use crate::half_life::{HalfLifeOptions, HalfLifeResult, half_life};
+use crate::single_linkage::single_linkage;
+
+/// Options of [`cluster_trajectories`]. Defaults follow the paper.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClusterOptions {
+    /// Dimensions to use, in order (default: all).
+    pub dims: Option<Vec<usize>>,
+    /// One weight (scale) per used dimension (default: 1).
+    pub weights: Option<Vec<f64>>,
+    /// Resample every trajectory to this many knots first (natural cubic spline; default: no).
+    pub resample: Option<usize>,
+    /// Keep every `knot_stride`-th knot (and the last) for everything (default 1).
+    pub knot_stride: usize,
+    /// Douglas–Peucker tolerance for piecewise-linear simplification (default: none).
+    pub simplify: Option<f64>,
+    /// Persistent homology on every `s`-th trajectory only (default 1: all).
+    pub filtration_trajectory_stride: usize,
+    /// ... and on every `k`-th knot of those (after `knot_stride`; default 1).
+    pub filtration_knot_stride: usize,
+    /// Half-life rule parameters (paper: 0.8 and 0.1).
+    pub half_life: HalfLifeOptions,
+    /// Join first segments of trajectories sharing their start (default `Auto`).
+    pub join_starts: JoinMode,
+    /// Join last segments of trajectories sharing their end (default `Auto`).
+    pub join_ends: JoinMode,
+    /// Join tolerance relative to the data's bounding-box diagonal (default 1e-9).
+    pub join_rel_tolerance: f64,
+    /// Threads of the local pools (default 1). Results do not depend on it.
+    pub n_threads: usize,
+    /// Highest homology dimension (default 1; H1 is what the rule uses).
+    pub max_dim: usize,
+    /// Filtration threshold (default: Ripser's enclosing radius).
+    pub threshold: Option<f64>,
+    /// Memory cap for each distance matrix in bytes (default 4 GiB).
+    pub max_matrix_bytes: u64,
+}
+
+impl Default for ClusterOptions {
+    fn default() -> Self {
+        Self {
+            dims: None,
+            weights: None,
+            resample: None,
+            knot_stride: 1,
+            simplify: None,
+            filtration_trajectory_stride: 1,
+            filtration_knot_stride: 1,
+            half_life: HalfLifeOptions::default(),
+            join_starts: JoinMode::Auto,
+            join_ends: JoinMode::Auto,
+            join_rel_tolerance: traj_distance::DEFAULT_JOIN_REL_TOLERANCE,
+            n_threads: 1,
+            max_dim: 1,
+            threshold: None,
+            max_matrix_bytes: traj_distance::DEFAULT_MAX_BYTES,
+        }
+    }
+}
+
+/// Seconds spent in each step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Timings {
+    /// Preprocessing and the filtration subset.
+    pub preprocess_s: f64,
+    /// Segment distance matrix of the subset.
+    pub segment_matrix_s: f64,
+    /// Persistent homology.
+    pub persistence_s: f64,
+    /// Pairwise trajectory distances of all trajectories.
+    pub pairwise_s: f64,
+    /// Single linkage.
+    pub linkage_s: f64,
+    /// Everything.
+    pub total_s: f64,
+}
+
+/// What [`cluster_trajectories`] found. Serialises to JSON (`clusters.json`); note that `serde_json` writes the
+/// infinite death of an essential bar as `null`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClusterReport {
+    /// Number of clusters (H1 bars accepted by the half-life rule + 1, capped to the number of trajectories).
+    pub num_clusters: usize,
+    /// Cluster label of every trajectory, numbered by first appearance.
+    pub labels: Vec<usize>,
+    /// H1 bars `(birth, death)` of the filtration subset.
+    pub h1: Vec<(f64, f64)>,
+    /// H0 bars `(birth, death)`.
+    pub h0: Vec<(f64, f64)>,
+    /// Smallest filtration value at which all accepted H1 bars are alive and all rejected ones dead.
+    pub separating_distance: Option<f64>,
+    /// The half-life rule's details (accepted bars, lifetimes, cut line).
+    pub half_life: HalfLifeResult,
+    /// Segments (points) in the persistent homology computation.
+    pub n_segments: usize,
+    /// Trajectories in the persistent homology computation.
+    pub n_filtration_trajectories: usize,
+    /// Trajectories labelled.
+    pub n_trajectories: usize,
+    /// Length of the shortest MST edge cut by single linkage (`None` for one cluster).
+    pub linkage_cut_distance: Option<f64>,
+    /// Trajectory pairs (of the filtration subset) whose starts / ends were joined.
+    pub joined_start_pairs: usize,
+    /// See `joined_start_pairs`.
+    pub joined_end_pairs: usize,
+    /// Seconds per step.
+    pub timings: Timings,
+    /// Things the caller may want to show the user.
+    pub warnings: Vec<String>,
+}
+
+/// Runs the whole clustering on `t`: the number of clusters from persistent H1 of the (subsampled) segment
+/// matrix, labels for all trajectories by single linkage on the pairwise trajectory distance.
+///
+/// ```
+/// use homology_cluster::{cluster_trajectories, ClusterOptions};
+/// use traj_distance::Trajectories;
+/// // 8 paths from (-1, 0) to (1, 0) in the plane, 4 above and 4 below the origin.
+/// let mut data = Vec::new();
+/// for i in 0..8 {
+///     let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+///     let h = side * (0.8 + 0.02 * (i / 2) as f64);
+///     for k in 0..9 {
+///         let x = -1.0 + 0.25 * k as f64;
+///         data.extend([x, h * (1.0 - x * x)]);
+///     }
+/// }
+/// let t = Trajectories::new(&data, 8, 9, 2).unwrap();
+/// let r = cluster_trajectories(&t, &ClusterOptions::default()).unwrap();
+/// assert_eq!(r.num_clusters, 2);
+/// assert_eq!(r.labels, vec![0, 1, 0, 1, 0, 1, 0, 1]);
+/// ```
+pub fn cluster_trajectories(
+    t: &Trajectories<'_>,
+    opts: &ClusterOptions,
+) -> Result<ClusterReport, HomologyClusterError> {
+    let start = Instant::now();
+    let mut timings = Timings::default();
+    let mut warnings = Vec::new();
+    if opts.max_dim < 1 {
+        return Err(HomologyClusterError::InvalidOption {
+            name: "max_dim",
+            reason: "must be >= 1 (the half-life rule uses H1)".into(),
+        });
+    }
+
+    // Preprocessing.
+    let mut pre = Preprocess::new().knot_stride(opts.knot_stride);
+    if let Some(d) = &opts.dims {
+        pre = pre.dims(d.clone());
+    }
+    if let Some(w) = &opts.weights {
+        pre = pre.weights(w.clone());
+    }
+    if let Some(r) = opts.resample {
+        pre = pre.resample(r);
+    }
+    if let Some(tol) = opts.simplify {
+        pre = pre.simplify(tol);
+    }
+    let all: Polylines = pre.apply(t)?;
+    let subset = filtration_subset(
+        &all,
+        opts.filtration_trajectory_stride,
+        opts.filtration_knot_stride,
+    )?;
+    let dist_opts = DistanceOptions {
+        join_starts: opts.join_starts,
+        join_ends: opts.join_ends,
+        join_rel_tolerance: opts.join_rel_tolerance,
+        n_threads: opts.n_threads,
+        max_bytes: opts.max_matrix_bytes,
+    };
+    let joins = count_joined_pairs(
+        &subset,
+        opts.join_starts,
+        opts.join_ends,
+        opts.join_rel_tolerance,
+    )?;
+    if opts.join_starts == JoinMode::Auto
+        && joins.start_pairs > 0
+        && joins.start_pairs < joins.total_pairs
+    {
+        warnings.push(format!(
+            "starts joined for only {} of {} trajectory pairs (some start points differ)",
+            joins.start_pairs, joins.total_pairs
+        ));
+    }
+    if opts.join_ends == JoinMode::Auto
+        && joins.end_pairs > 0
+        && joins.end_pairs < joins.total_pairs
+    {
+        warnings.push(format!(
+            "ends joined for only {} of {} trajectory pairs (some end points differ)",
+            joins.end_pairs, joins.total_pairs
+        ));
+    }
+    timings.preprocess_s = start.elapsed().as_secs_f64();
+
+    // Segment matrix of the subset and its persistent homology.
+    let t0 = Instant::now();
+    let seg = segment_distance_matrix::<f32>(&subset, &dist_opts)?;
+    timings.segment_matrix_s = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let mut rips = ripser_rs::RipsOptions::new()
+        .max_dim(opts.max_dim)
+        .threads(opts.n_threads);
+    if let Some(th) = opts.threshold {
+        rips = rips.threshold(th);
+    }
+    let bars = ripser_rs::rips_lower_f32(seg.n(), seg.as_slice(), &rips)
+        .map_err(|e| HomologyClusterError::Persistence(e.to_string()))?;
+    let to_pairs = |dim: usize| -> Vec<(f64, f64)> {
+        bars.intervals(dim)
+            .iter()
+            .map(|i| (i.birth, i.death))
+            .collect()
+    };
+    let h0 = to_pairs(0);
+    let h1 = to_pairs(1);
+    let n_segments = seg.n();
+    drop(seg);
+    timings.persistence_s = t0.elapsed().as_secs_f64();
+
+    let hl = half_life(&h1, &opts.half_life);
+    if hl.n_essential > 0 {
+        warnings.push(format!(
+            "{} essential H1 bar(s) (alive at the threshold) counted with infinite lifetime",
+            hl.n_essential
+        ));
+    }
+    let h0_components = h0.iter().filter(|b| b.1 == f64::INFINITY).count();
+    if h0_components > 1 {
+        warnings.push(format!(
+            "{h0_components} connected components in H0 at the threshold (expected 1 with joined ends)"
+        ));
+    }
+
+    // Labels for all trajectories.
+    let t0 = Instant::now();
+    let pairwise = pairwise_trajectory_distances(&all, &dist_opts)?;
+    timings.pairwise_s = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let sl = single_linkage(&pairwise, hl.num_clusters)?;
+    timings.linkage_s = t0.elapsed().as_secs_f64();
+    warnings.extend(sl.warnings.iter().cloned());
+    timings.total_s = start.elapsed().as_secs_f64();
+
+    Ok(ClusterReport {
+        num_clusters: sl.num_clusters,
+        labels: sl.labels,
+        h1,
+        h0,
+        separating_distance: hl.separating_distance,
+        half_life: hl,
+        n_segments,
+        n_filtration_trajectories: subset.n_polylines(),
+        n_trajectories: all.n_polylines(),
+        linkage_cut_distance: sl.cut_distance,
+        joined_start_pairs: joins.start_pairs,
+        joined_end_pairs: joins.end_pairs,
+        timings,
+        warnings,
+    })
+}
