@@ -266,6 +266,19 @@ mod tests {
     }
 
     #[test]
+    fn nearly_parallel_regression() {
+        // Found by proptest: sin(angle) ~ 6e-8, closest pair at an end point of q. The boundary candidates of the
+        // parallel branch get it exactly (the s = 0 shortcut alone was off by 5e-7).
+        let p0 = [0.0, 0.0];
+        let p1 = [0.0, -8.91704121259032];
+        let q0 = [2.9172900818152603, -8.098076538860429];
+        let scale = -1.8816271488878489;
+        let q1 = [q0[0] + 1e-6, q0[1] + scale * p1[1]];
+        let d = segment_distance(&p0, &p1, &q0, &q1);
+        assert!((d - q0[0]).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
     fn skew_lines_in_3d() {
         // x-axis segment vs a segment parallel to y at z = 1, x = 0.5.
         let d = segment_distance(

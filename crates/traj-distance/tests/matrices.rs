@@ -9,7 +9,7 @@ use traj_distance::{
 /// Random ragged polylines: `n` polylines of 2..7 knots in `m` dims (random walks), optionally sharing the first
 /// polyline's start and/or end.
 fn polylines() -> impl Strategy<Value = Polylines> {
-    (2usize..6, 1usize..=4, any::<bool>(), any::<bool>()).prop_flat_map(
+    (2usize..6, 1usize..=7, any::<bool>(), any::<bool>()).prop_flat_map(
         |(n, m, share_start, share_end)| {
             (
                 prop::collection::vec(2usize..7, n),
