@@ -1,0 +1,64 @@
+//! `mom`: the memory-of-motion command line.
+//!
+//! `mom solve --problem paper-cartpole --x0 0.1,0.2,0,0 --json` solves one problem and prints the result.
+//! Errors go to standard error with exit code 2; a solve that does not converge is a result
+//! (`"converged": false` with its `reason`), not an error.
+
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use memory_of_motion::MomError;
+
+mod generate_cmd;
+mod solve_cmd;
+
+use generate_cmd::{GenerateArgs, run_generate};
+use solve_cmd::{SolveArgs, run_solve};
+
+#[derive(Parser)]
+#[command(
+    name = "mom",
+    version,
+    about = "Memory of motion: solve, cluster and warm-start optimal control problems"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Solve one optimal control problem from a start state.
+    Solve(SolveArgs),
+    /// Generate a dataset (a memory of motion) by solving many problems of one family.
+    Generate(GenerateArgs),
+}
+
+pub(crate) fn parse_list(what: &str, s: &str) -> Result<Vec<f64>, MomError> {
+    s.split(',')
+        .enumerate()
+        .map(|(i, tok)| {
+            let tok = tok.trim();
+            tok.parse::<f64>().map_err(|_| {
+                MomError::InvalidInput(format!("{what} entry {i} `{tok}` is not a number"))
+            })
+        })
+        .collect()
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Solve(args) => run_solve(args),
+        Command::Generate(args) => run_generate(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("mom: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
