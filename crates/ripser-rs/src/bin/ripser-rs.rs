@@ -1,0 +1,165 @@
+//! `ripser-rs`: a drop-in replacement for the Ripser 1.2 command line.
+//!
+//! Reads a file (or standard input), prints exactly what Ripser prints; `--json` prints the
+//! barcodes as JSON instead. Bad input: a message with the line number on stderr, exit code 1.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use std::io::{Read, Write};
+use std::process::ExitCode;
+
+use clap::Parser;
+use ripser_rs::input::{InputFormat, parse_input};
+use ripser_rs::report::{ReportSettings, ripser_report};
+
+/// Command-line arguments (Ripser's flags plus `--threads`, `--json`, `--collapse`).
+#[derive(Parser, Debug)]
+#[command(
+    name = "ripser-rs",
+    version,
+    about = "Vietoris-Rips persistence barcodes (Ripser-compatible)"
+)]
+struct Args {
+    /// Input format: lower-distance, upper-distance, distance, point-cloud, dipha, sparse, binary
+    /// (prefixes `lower`, `upper`, `dist`, `point` accepted like Ripser).
+    #[arg(long, default_value = "distance")]
+    format: String,
+    /// Compute persistent homology up to dimension k.
+    #[arg(long, default_value_t = 1)]
+    dim: usize,
+    /// Compute Rips complexes up to diameter t.
+    #[arg(long)]
+    threshold: Option<f32>,
+    /// Only show persistence pairs with death/birth ratio > r.
+    #[arg(long, default_value_t = 1.0)]
+    ratio: f32,
+    /// Coefficients in the prime field Z/pZ.
+    #[arg(long, default_value_t = 2)]
+    modulus: u32,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Print the barcodes as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Edge-collapse pre-pass (same barcode, different print order).
+    #[arg(long)]
+    collapse: bool,
+    /// Input file (standard input if absent).
+    filename: Option<String>,
+}
+
+fn format_of(s: &str) -> Option<InputFormat> {
+    if s.starts_with("lower") {
+        Some(InputFormat::LowerDistance)
+    } else if s.starts_with("upper") {
+        Some(InputFormat::UpperDistance)
+    } else if s.starts_with("dist") {
+        Some(InputFormat::Distance)
+    } else if s.starts_with("point") {
+        Some(InputFormat::PointCloud)
+    } else {
+        match s {
+            "dipha" => Some(InputFormat::Dipha),
+            "sparse" => Some(InputFormat::Sparse),
+            "binary" => Some(InputFormat::Binary),
+            _ => None,
+        }
+    }
+}
+
+fn json_number(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        "null".into()
+    }
+}
+
+fn run(args: &Args) -> Result<String, String> {
+    let format =
+        format_of(&args.format).ok_or_else(|| format!("unknown format '{}'", args.format))?;
+    if let Some(t) = args.threshold
+        && (t.is_nan() || t < 0.0)
+    {
+        return Err(format!("invalid threshold {t}"));
+    }
+    if args.ratio.is_nan() {
+        return Err("invalid ratio".into());
+    }
+    let mut bytes = Vec::new();
+    match &args.filename {
+        Some(f) => {
+            bytes = std::fs::read(f).map_err(|e| format!("couldn't open file {f}: {e}"))?;
+        }
+        None => {
+            std::io::stdin()
+                .read_to_end(&mut bytes)
+                .map_err(|e| format!("couldn't read standard input: {e}"))?;
+        }
+    }
+    let input = parse_input(&bytes, format).map_err(|e| e.to_string())?;
+    let settings = ReportSettings {
+        dim: args.dim,
+        threshold: args.threshold,
+        ratio: args.ratio,
+        modulus: args.modulus,
+        threads: args.threads,
+        collapse: args.collapse,
+    };
+    let (text, bars) = ripser_report(&input, &settings).map_err(|e| e.to_string())?;
+    if !args.json {
+        return Ok(text);
+    }
+    let mut s = String::from("{\"threshold\":");
+    s.push_str(&json_number(bars.threshold()));
+    s.push_str(",\"n_points\":");
+    s.push_str(&bars.n_points().to_string());
+    s.push_str(",\"barcodes\":[");
+    for dim in 0..=bars.max_dim() {
+        if dim > 0 {
+            s.push(',');
+        }
+        s.push('[');
+        for (k, iv) in bars.intervals(dim).iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            s.push_str(&format!(
+                "[{},{}]",
+                json_number(iv.birth),
+                json_number(iv.death)
+            ));
+        }
+        s.push(']');
+    }
+    s.push_str("]}\n");
+    Ok(s)
+}
+
+fn main() -> ExitCode {
+    let args = match Args::try_parse() {
+        Ok(a) => a,
+        Err(e) => {
+            let code = if e.use_stderr() { 1 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(&args) {
+        Ok(out) => {
+            let mut stdout = std::io::stdout().lock();
+            if stdout
+                .write_all(out.as_bytes())
+                .and_then(|_| stdout.flush())
+                .is_err()
+            {
+                return ExitCode::from(1);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(msg) => {
+            eprintln!("ripser-rs: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}

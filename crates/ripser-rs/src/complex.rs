@@ -1,0 +1,272 @@
+//! Filtered flag complexes the reduction runs on: a dense lower-triangular distance matrix or a
+//! sparse neighbourhood graph. Both enumerate the cofacets of a simplex on the fly.
+
+use crate::binomial::BinomialTable;
+use crate::value::Value;
+
+/// A flag complex given by its (thresholded) 1-skeleton with edge lengths.
+#[allow(clippy::too_many_arguments)]
+pub(crate) trait Complex<V: Value>: Sync {
+    /// Number of vertices.
+    fn n(&self) -> usize;
+    /// All edges of length `<= thr` as `(length, edge index)`, in no particular order.
+    fn edges(&self, thr: V, binom: &BinomialTable) -> Vec<(V, u64)>;
+    /// Calls `f(diameter, index, odd_sign)` for each cofacet of diameter `<= thr` of the simplex with
+    /// vertices `verts` (strictly decreasing), diameter `diam` and index `idx`, in decreasing index
+    /// order. With `only_above`, only cofacets whose new vertex exceeds `verts[0]`. Stops as soon as
+    /// `f` returns `false`.
+    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+        &self,
+        verts: &[usize],
+        diam: V,
+        idx: u64,
+        thr: V,
+        binom: &BinomialTable,
+        only_above: bool,
+        f: F,
+    );
+}
+
+/// Tracks the index bookkeeping of a cofacet enumeration: the new vertex `j` is inserted among the
+/// simplex vertices (`t` of them are larger than `j`).
+struct IndexCursor {
+    t: usize,
+    above: u64,
+    below: u64,
+}
+
+impl IndexCursor {
+    #[inline]
+    fn new(idx: u64) -> Self {
+        Self {
+            t: 0,
+            above: 0,
+            below: idx,
+        }
+    }
+    /// Moves past all simplex vertices larger than `j`; returns false if `j` is a simplex vertex.
+    #[inline]
+    fn advance(&mut self, verts: &[usize], j: usize, binom: &BinomialTable) -> bool {
+        let d = verts.len() - 1;
+        while self.t <= d && verts[self.t] > j {
+            let v = verts[self.t];
+            self.above += binom.get(v, d + 2 - self.t);
+            self.below -= binom.get(v, d + 1 - self.t);
+            self.t += 1;
+        }
+        !(self.t <= d && verts[self.t] == j)
+    }
+    #[inline]
+    fn index(&self, j: usize, dim: usize, binom: &BinomialTable) -> u64 {
+        self.above + binom.get(j, dim + 2 - self.t) + self.below
+    }
+}
+
+/// Dense distance matrix stored as its strict lower triangle (row `i` holds `d(i, 0..i)`).
+#[derive(Debug, Clone)]
+pub(crate) struct DenseLower<V> {
+    n: usize,
+    lower: Vec<V>,
+}
+
+impl<V: Value> DenseLower<V> {
+    /// Wraps a validated lower triangle of length `n (n - 1) / 2`.
+    pub(crate) fn new(n: usize, lower: Vec<V>) -> Self {
+        debug_assert_eq!(lower.len(), n * n.saturating_sub(1) / 2);
+        Self { n, lower }
+    }
+    /// `d(i, j)`, zero on the diagonal.
+    #[inline]
+    pub(crate) fn dist(&self, i: usize, j: usize) -> V {
+        if i > j {
+            self.lower[i * (i - 1) / 2 + j]
+        } else if j > i {
+            self.lower[j * (j - 1) / 2 + i]
+        } else {
+            V::ZERO
+        }
+    }
+    /// The lower triangle.
+    pub(crate) fn values(&self) -> &[V] {
+        &self.lower
+    }
+}
+
+impl<V: Value> Complex<V> for DenseLower<V> {
+    fn n(&self) -> usize {
+        self.n
+    }
+
+    fn edges(&self, thr: V, binom: &BinomialTable) -> Vec<(V, u64)> {
+        let mut out = Vec::new();
+        for i in 1..self.n {
+            let base = binom.get(i, 2);
+            for (j, &d) in self.lower[i * (i - 1) / 2..i * (i - 1) / 2 + i]
+                .iter()
+                .enumerate()
+            {
+                if d <= thr {
+                    out.push((d, base + j as u64));
+                }
+            }
+        }
+        out
+    }
+
+    #[inline]
+    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+        &self,
+        verts: &[usize],
+        diam: V,
+        idx: u64,
+        thr: V,
+        binom: &BinomialTable,
+        only_above: bool,
+        mut f: F,
+    ) {
+        let dim = verts.len() - 1;
+        let mut cur = IndexCursor::new(idx);
+        let stop = if only_above { verts[0] + 1 } else { 0 };
+        let mut j = self.n;
+        while j > stop {
+            j -= 1;
+            if !cur.advance(verts, j, binom) {
+                continue;
+            }
+            let mut cd = diam;
+            let mut ok = true;
+            for &v in verts {
+                let d = self.dist(j, v);
+                if d > cd {
+                    if d > thr {
+                        ok = false;
+                        break;
+                    }
+                    cd = d;
+                }
+            }
+            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1) {
+                return;
+            }
+        }
+    }
+}
+
+/// Sparse neighbourhood graph: `neighbors[v]` sorted by neighbour index, with edge lengths.
+#[derive(Debug, Clone)]
+pub(crate) struct SparseGraph<V> {
+    neighbors: Vec<Vec<(usize, V)>>,
+}
+
+impl<V: Value> SparseGraph<V> {
+    /// Builds from undirected edges (`i != j`, each listed once; duplicates keep the minimum).
+    pub(crate) fn from_edges(n: usize, edges: &[(usize, usize, V)]) -> Self {
+        let mut neighbors: Vec<Vec<(usize, V)>> = vec![Vec::new(); n];
+        for &(i, j, d) in edges {
+            if i != j {
+                neighbors[i].push((j, d));
+                neighbors[j].push((i, d));
+            }
+        }
+        for list in &mut neighbors {
+            list.sort_by(|a, b| {
+                a.0.cmp(&b.0)
+                    .then(a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal))
+            });
+            list.dedup_by_key(|e| e.0);
+        }
+        Self { neighbors }
+    }
+
+    /// `d(i, j)` if `{i, j}` is an edge.
+    #[inline]
+    pub(crate) fn dist(&self, i: usize, j: usize) -> Option<V> {
+        let list = &self.neighbors[i];
+        list.binary_search_by(|e| e.0.cmp(&j))
+            .ok()
+            .map(|p| list[p].1)
+    }
+}
+
+impl<V: Value> Complex<V> for SparseGraph<V> {
+    fn n(&self) -> usize {
+        self.neighbors.len()
+    }
+
+    fn edges(&self, thr: V, binom: &BinomialTable) -> Vec<(V, u64)> {
+        let mut out = Vec::new();
+        for (i, list) in self.neighbors.iter().enumerate() {
+            for &(j, d) in list {
+                if j < i && d <= thr {
+                    out.push((d, binom.edge_index(i, j)));
+                }
+            }
+        }
+        out
+    }
+
+    #[inline]
+    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+        &self,
+        verts: &[usize],
+        diam: V,
+        idx: u64,
+        thr: V,
+        binom: &BinomialTable,
+        only_above: bool,
+        mut f: F,
+    ) {
+        let dim = verts.len() - 1;
+        // Iterate over the smallest neighbour list.
+        let mut best = verts[0];
+        for &v in verts {
+            if self.neighbors[v].len() < self.neighbors[best].len() {
+                best = v;
+            }
+        }
+        let mut cur = IndexCursor::new(idx);
+        for &(j, dj) in self.neighbors[best].iter().rev() {
+            if only_above && j <= verts[0] {
+                return;
+            }
+            if !cur.advance(verts, j, binom) {
+                continue;
+            }
+            if dj > thr {
+                continue;
+            }
+            let mut cd = diam.vmax(dj);
+            let mut ok = true;
+            for &v in verts {
+                if v == best {
+                    continue;
+                }
+                match self.dist(v, j) {
+                    Some(d) if d <= thr => cd = cd.vmax(d),
+                    _ => {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1) {
+                return;
+            }
+        }
+    }
+}
+
+impl<V: Value> SparseGraph<V> {
+    /// Edges of length `<= thr` as `(i, j, d)` with `i > j`.
+    pub(crate) fn edge_triples(&self, thr: V) -> Vec<(usize, usize, V)> {
+        let mut out = Vec::new();
+        for (i, list) in self.neighbors.iter().enumerate() {
+            for &(j, d) in list {
+                if j < i && d <= thr {
+                    out.push((i, j, d));
+                }
+            }
+        }
+        out
+    }
+}

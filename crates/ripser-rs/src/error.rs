@@ -1,0 +1,62 @@
+//! The crate's error type.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when computing or reading a Vietoris–Rips barcode.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum RipserError {
+    /// An option value is out of range (dimension, thread count, modulus, ...).
+    #[error("invalid option: {0}")]
+    InvalidOption(String),
+    /// The coefficient modulus is not a prime in the supported range.
+    #[error("modulus {0} is not a prime in 2..=65521")]
+    InvalidModulus(u64),
+    /// The input has no points.
+    #[error("empty input: at least one point is required")]
+    EmptyInput,
+    /// A buffer has the wrong length for the declared shape.
+    #[error("shape mismatch: {0}")]
+    Shape(String),
+    /// A distance or coordinate is NaN, infinite or negative.
+    #[error("invalid value {value} at {location}: {reason}")]
+    InvalidValue {
+        /// Where the value is (e.g. `lower[17]`, `points[3][1]`, `edge 4`).
+        location: String,
+        /// The offending value, as text.
+        value: String,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// Simplex indices of the requested dimension would overflow the 64-bit index type.
+    #[error(
+        "simplex index overflow: {n} points with max_dim {max_dim} needs C({n}, {k}) simplex indices, \
+         which does not fit in 64 bits; lower the dimension or the number of points"
+    )]
+    IndexOverflow {
+        /// Number of points.
+        n: usize,
+        /// Requested maximal homology dimension.
+        max_dim: usize,
+        /// Number of vertices of the largest simplex enumerated (`max_dim + 2`).
+        k: usize,
+    },
+    /// The estimated peak memory exceeds the configured cap.
+    #[error("estimated memory {estimated_bytes} bytes exceeds the cap of {cap_bytes} bytes")]
+    MemoryCap {
+        /// Estimated peak memory.
+        estimated_bytes: u64,
+        /// Configured cap ([`crate::RipsOptions::memory_cap_bytes`]).
+        cap_bytes: u64,
+    },
+    /// A text or binary input could not be parsed.
+    #[error("line {line}: {message}")]
+    Parse {
+        /// 1-based line number (for binary formats: 1-based byte offset).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The rayon thread pool could not be built.
+    #[error("thread pool: {0}")]
+    ThreadPool(String),
+}

@@ -1,0 +1,58 @@
+//! Vietoris–Rips persistent cohomology in pure Rust (Ripser-class engine) with a
+//! Ripser-compatible command-line tool `ripser-rs`.
+//!
+//! Scope: barcodes of the Vietoris–Rips filtration of a finite metric space (or any symmetric
+//! non-negative dissimilarity) given as a lower-triangular or full distance matrix, a Euclidean
+//! point cloud or a sparse edge list, in dimensions `0..=max_dim`, with coefficients in Z/p.
+//!
+//! The engine follows Bauer's Ripser (2021): persistent *cohomology* with clearing, coboundaries
+//! enumerated on the fly from the combinatorial number system (64-bit simplex indices; inputs
+//! whose indices would overflow are refused), the emergent-pair shortcut, dimension 0 by
+//! union–find. The filtration order is Ripser's (diameter, then decreasing simplex index), so the
+//! intervals, and their order, are Ripser's. Without a threshold, dense inputs use Ripser's
+//! enclosing radius `min_i max_j d(i, j)` (which leaves the barcode unchanged); sparse inputs use
+//! every edge.
+//!
+//! Precision: [`rips_lower_f32`] computes in `f32` exactly like Ripser (which reads and computes
+//! in `f32`); the `f64` entry points ([`rips_lower_f64`], [`rips_full`], [`rips_point_cloud`],
+//! [`rips_sparse`]) compute in `f64`.
+//!
+//! Parallelism: [`RipsOptions::threads`] builds a local rayon pool; columns are reduced in parallel
+//! blocks against the pivots known at the start of the block and conflicts are redone
+//! sequentially, so the result is identical for every thread count.
+//!
+//! ```
+//! // Four points on a square of side 1 (diagonals sqrt 2): one H1 class [1, sqrt 2).
+//! let s = 2f32.sqrt();
+//! let lower = [1.0, s, 1.0, 1.0, s, 1.0]; // d(1,0), d(2,0), d(2,1), d(3,0), d(3,1), d(3,2)
+//! let opts = ripser_rs::RipsOptions::new().max_dim(1).threads(2);
+//! let bars = ripser_rs::rips_lower_f32(4, &lower, &opts)?;
+//! assert_eq!(bars.intervals(0).len(), 4); // three [0, 1) and one [0, inf)
+//! let h1: &[ripser_rs::Interval] = bars.intervals(1);
+//! assert_eq!(h1.len(), 1);
+//! assert_eq!((h1[0].birth, h1[0].death), (1.0, f64::from(s)));
+//! # Ok::<(), ripser_rs::RipserError>(())
+//! ```
+
+mod barcodes;
+mod binomial;
+mod cohomology;
+mod complex;
+pub mod cpp_float;
+mod edge_collapse;
+mod error;
+pub mod input;
+mod options;
+mod pivot_map;
+pub mod report;
+mod rips;
+mod union_find;
+mod value;
+
+pub use barcodes::{Barcodes, Cocycle, CocycleEntry, Interval};
+pub use error::RipserError;
+pub use options::{DEFAULT_MEMORY_CAP_BYTES, MAX_MODULUS, RipsOptions};
+pub use rips::{
+    enclosing_radius, rips_full, rips_lower_f32, rips_lower_f64, rips_point_cloud, rips_sparse,
+    rips_sparse_f32,
+};

@@ -1,0 +1,174 @@
+//! Options for a barcode computation: a builder ([`RipsOptions`]) validated once into a checked form.
+
+use crate::error::RipserError;
+
+/// Largest supported coefficient modulus (the largest prime below 2^16).
+pub const MAX_MODULUS: u32 = 65521;
+
+/// Default memory cap: 16 GiB.
+pub const DEFAULT_MEMORY_CAP_BYTES: u64 = 16 << 30;
+
+/// Builder for the options of a Vietoris–Rips barcode computation.
+///
+/// ```
+/// let opts = ripser_rs::RipsOptions::new().max_dim(1).threads(2).modulus(3);
+/// assert_eq!(opts.get_max_dim(), 1);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct RipsOptions {
+    max_dim: usize,
+    threshold: Option<f64>,
+    modulus: u32,
+    threads: usize,
+    collapse: bool,
+    memory_cap_bytes: u64,
+    cocycles: bool,
+}
+
+impl Default for RipsOptions {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl RipsOptions {
+    /// Defaults: `max_dim` 1, no threshold (enclosing radius for dense inputs, none for sparse ones),
+    /// Z/2 coefficients, 1 thread, no edge collapse, 16 GiB memory cap, no cocycles.
+    pub fn new() -> Self {
+        Self {
+            max_dim: 1,
+            threshold: None,
+            modulus: 2,
+            threads: 1,
+            collapse: false,
+            memory_cap_bytes: DEFAULT_MEMORY_CAP_BYTES,
+            cocycles: false,
+        }
+    }
+    /// Highest homology dimension computed.
+    pub fn max_dim(mut self, d: usize) -> Self {
+        self.max_dim = d;
+        self
+    }
+    /// Only simplices of diameter `<= t` enter the filtration.
+    pub fn threshold(mut self, t: f64) -> Self {
+        self.threshold = Some(t);
+        self
+    }
+    /// Coefficient field Z/p (p prime, `2..=65521`).
+    pub fn modulus(mut self, p: u32) -> Self {
+        self.modulus = p;
+        self
+    }
+    /// Number of worker threads (a local rayon pool; results do not depend on it).
+    pub fn threads(mut self, n: usize) -> Self {
+        self.threads = n;
+        self
+    }
+    /// Run the Boissonnat–Pritam edge collapse before the reduction (same barcode, fewer edges).
+    pub fn collapse(mut self, on: bool) -> Self {
+        self.collapse = on;
+        self
+    }
+    /// Refuse inputs whose estimated peak memory exceeds this many bytes.
+    pub fn memory_cap_bytes(mut self, bytes: u64) -> Self {
+        self.memory_cap_bytes = bytes;
+        self
+    }
+    /// Also return representative cocycles for the intervals of dimension >= 1.
+    pub fn cocycles(mut self, on: bool) -> Self {
+        self.cocycles = on;
+        self
+    }
+    /// The configured maximal dimension.
+    pub fn get_max_dim(&self) -> usize {
+        self.max_dim
+    }
+    /// The configured threshold, if any.
+    pub fn get_threshold(&self) -> Option<f64> {
+        self.threshold
+    }
+
+    /// Validates the options.
+    pub(crate) fn check(&self) -> Result<CheckedOptions, RipserError> {
+        if self.threads == 0 {
+            return Err(RipserError::InvalidOption("threads must be >= 1".into()));
+        }
+        if self.max_dim > 64 {
+            return Err(RipserError::InvalidOption(format!(
+                "max_dim {} is too large (at most 64)",
+                self.max_dim
+            )));
+        }
+        if let Some(t) = self.threshold
+            && (t.is_nan() || t < 0.0)
+        {
+            return Err(RipserError::InvalidOption(format!(
+                "threshold must be a non-negative number, got {t}"
+            )));
+        }
+        if !is_prime(u64::from(self.modulus)) || self.modulus > MAX_MODULUS {
+            return Err(RipserError::InvalidModulus(u64::from(self.modulus)));
+        }
+        Ok(CheckedOptions {
+            max_dim: self.max_dim,
+            threshold: self.threshold,
+            modulus: self.modulus,
+            threads: self.threads,
+            collapse: self.collapse,
+            memory_cap_bytes: self.memory_cap_bytes,
+            cocycles: self.cocycles,
+        })
+    }
+}
+
+/// Options after validation.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CheckedOptions {
+    pub max_dim: usize,
+    pub threshold: Option<f64>,
+    pub modulus: u32,
+    pub threads: usize,
+    pub collapse: bool,
+    pub memory_cap_bytes: u64,
+    pub cocycles: bool,
+}
+
+/// Trial-division primality test.
+pub(crate) fn is_prime(p: u64) -> bool {
+    if p < 2 {
+        return false;
+    }
+    let mut d = 2u64;
+    while d * d <= p {
+        if p.is_multiple_of(d) {
+            return false;
+        }
+        d += 1;
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validation() {
+        assert!(RipsOptions::new().check().is_ok());
+        assert!(RipsOptions::new().threads(0).check().is_err());
+        assert!(RipsOptions::new().modulus(4).check().is_err());
+        assert!(RipsOptions::new().modulus(1).check().is_err());
+        assert!(RipsOptions::new().modulus(65537).check().is_err());
+        assert!(RipsOptions::new().modulus(65521).check().is_ok());
+        assert!(RipsOptions::new().threshold(f64::NAN).check().is_err());
+        assert!(RipsOptions::new().threshold(-1.0).check().is_err());
+        assert!(RipsOptions::new().threshold(f64::INFINITY).check().is_ok());
+    }
+
+    #[test]
+    fn primes() {
+        let small: Vec<u64> = (0..30).filter(|&p| is_prime(p)).collect();
+        assert_eq!(small, vec![2, 3, 5, 7, 11, 13, 17, 19, 23, 29]);
+    }
+}

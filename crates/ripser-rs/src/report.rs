@@ -1,0 +1,162 @@
+//! Ripser 1.2's standard output, reproduced verbatim from a parsed input (used by the `ripser-rs`
+//! binary; returned as a string, never printed by the library).
+
+use crate::barcodes::Barcodes;
+use crate::cpp_float::format_g6;
+use crate::error::RipserError;
+use crate::input::ParsedInput;
+use crate::options::RipsOptions;
+use crate::rips::{enclosing_radius, rips_lower_f32, rips_sparse_f32};
+use std::fmt::Write;
+
+/// Command-line settings that change the computation or the printout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSettings {
+    /// `--dim`: maximal homology dimension (Ripser clamps it to `n - 2`).
+    pub dim: usize,
+    /// `--threshold`.
+    pub threshold: Option<f32>,
+    /// `--ratio`: only intervals of dimension >= 1 with `death > birth * ratio` are printed.
+    pub ratio: f32,
+    /// `--modulus`.
+    pub modulus: u32,
+    /// `--threads`.
+    pub threads: usize,
+    /// Edge collapse pre-pass.
+    pub collapse: bool,
+}
+
+impl Default for ReportSettings {
+    fn default() -> Self {
+        Self {
+            dim: 1,
+            threshold: None,
+            ratio: 1.0,
+            modulus: 2,
+            threads: 1,
+            collapse: false,
+        }
+    }
+}
+
+/// Euclidean distances computed in `f32` exactly like Ripser (float squares summed in order).
+pub fn point_cloud_lower_f32(n: usize, dim: usize, coords: &[f32]) -> Vec<f32> {
+    let mut lower = Vec::with_capacity(n * n.saturating_sub(1) / 2);
+    for i in 0..n {
+        for j in 0..i {
+            let mut s = 0.0f32;
+            for k in 0..dim {
+                let d = coords[i * dim + k] - coords[j * dim + k];
+                s += d * d;
+            }
+            lower.push(s.sqrt());
+        }
+    }
+    lower
+}
+
+/// Computes the barcodes of `input` and returns Ripser's exact standard output with them.
+pub fn ripser_report(
+    input: &ParsedInput,
+    s: &ReportSettings,
+) -> Result<(String, Barcodes), RipserError> {
+    let mut out = String::new();
+    let mut opts = RipsOptions::new()
+        .modulus(s.modulus)
+        .threads(s.threads)
+        .collapse(s.collapse);
+    let n;
+    let bars = match input {
+        ParsedInput::Sparse { n: nn, edges } => {
+            n = *nn;
+            let pairs = (n as u128) * (n as u128).saturating_sub(1) / 2;
+            let _ = writeln!(
+                out,
+                "sparse distance matrix with {n} points and {}/{pairs} entries",
+                edges.len()
+            );
+            if let Some(t) = s.threshold {
+                opts = opts.threshold(f64::from(t));
+            }
+            rips_sparse_f32(n, edges, &opts.clone().max_dim(clamp_dim(s.dim, n)))?
+        }
+        ParsedInput::Points { n: nn, dim, coords } if s.threshold.is_some() => {
+            n = *nn;
+            let _ = writeln!(out, "point cloud with {n} points in dimension {dim}");
+            let lower = point_cloud_lower_f32(n, *dim, coords);
+            let t = s.threshold.map_or(f64::INFINITY, f64::from);
+            rips_lower_f32(n, &lower, &opts.threshold(t).max_dim(clamp_dim(s.dim, n)))?
+        }
+        _ => {
+            let (nn, computed): (usize, Option<Vec<f32>>) = match input {
+                ParsedInput::Points { n, dim, coords } => {
+                    let _ = writeln!(out, "point cloud with {n} points in dimension {dim}");
+                    (*n, Some(point_cloud_lower_f32(*n, *dim, coords)))
+                }
+                ParsedInput::Lower { n, .. } => (*n, None),
+                ParsedInput::Sparse { n, .. } => (*n, None),
+            };
+            let lower: &[f32] = match (&computed, input) {
+                (Some(v), _) => v,
+                (None, ParsedInput::Lower { values, .. }) => values,
+                _ => &[],
+            };
+            n = nn;
+            let mut min = f32::INFINITY;
+            let mut max_finite = f32::NEG_INFINITY;
+            for &d in lower {
+                min = min.min(d);
+                if d != f32::INFINITY {
+                    max_finite = max_finite.max(d);
+                }
+            }
+            let _ = writeln!(
+                out,
+                "value range: [{},{}]",
+                format_g6(f64::from(min)),
+                format_g6(f64::from(max_finite))
+            );
+            match s.threshold {
+                None => {
+                    let r = enclosing_radius(n, lower);
+                    let _ = writeln!(
+                        out,
+                        "distance matrix with {n} points, using threshold at enclosing radius {}",
+                        format_g6(r)
+                    );
+                    rips_lower_f32(n, lower, &opts.threshold(r).max_dim(clamp_dim(s.dim, n)))?
+                }
+                Some(t) => {
+                    let num_edges = lower.iter().filter(|&&d| d <= t).count();
+                    // Ripser prints (n * n - 1) / 2 here (sic).
+                    let shown = ((n as u128) * (n as u128)).saturating_sub(1) / 2;
+                    let _ = writeln!(
+                        out,
+                        "sparse distance matrix with {n} points and {num_edges}/{shown} entries"
+                    );
+                    rips_lower_f32(
+                        n,
+                        lower,
+                        &opts.threshold(f64::from(t)).max_dim(clamp_dim(s.dim, n)),
+                    )?
+                }
+            }
+        }
+    };
+    let shown_dims = if n >= 2 { s.dim.min(n - 2) } else { 0 };
+    for dim in 0..=shown_dims {
+        let _ = writeln!(out, "persistence intervals in dim {dim}:");
+        for iv in bars.intervals(dim) {
+            if iv.is_essential() {
+                let _ = writeln!(out, " [{}, )", format_g6(iv.birth));
+            } else if dim == 0 || (iv.death as f32) > (iv.birth as f32) * s.ratio {
+                let _ = writeln!(out, " [{},{})", format_g6(iv.birth), format_g6(iv.death));
+            }
+        }
+    }
+    Ok((out, bars))
+}
+
+fn clamp_dim(dim: usize, n: usize) -> usize {
+    if n >= 2 { dim.min(n - 2) } else { 0 }
+}

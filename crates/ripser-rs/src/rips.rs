@@ -1,0 +1,453 @@
+//! Public entry points: validate the input, pick the threshold, estimate memory, run the engine in
+//! a local thread pool.
+
+use crate::barcodes::Barcodes;
+use crate::binomial::BinomialTable;
+use crate::cohomology::{Params, compute_barcodes};
+use crate::complex::{Complex, DenseLower, SparseGraph};
+use crate::edge_collapse::collapse_edges;
+use crate::error::RipserError;
+use crate::options::{CheckedOptions, RipsOptions};
+use crate::value::Value;
+
+/// Barcodes of the Vietoris–Rips filtration of a distance matrix given as its lower triangle in
+/// Ripser's order (`d(i, j)` for `i > j` at `i (i - 1) / 2 + j`), computed in `f32` exactly like
+/// Ripser.
+pub fn rips_lower_f32(
+    n: usize,
+    lower: &[f32],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    let opts = opts.check()?;
+    let lower = validate_lower(n, lower)?;
+    run_dense(n, lower, &opts)
+}
+
+/// As [`rips_lower_f32`] for `f64` distances; the computation is done in `f64`.
+pub fn rips_lower_f64(
+    n: usize,
+    lower: &[f64],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    let opts = opts.check()?;
+    let lower = validate_lower(n, lower)?;
+    run_dense(n, lower, &opts)
+}
+
+/// Barcodes of a full symmetric `n x n` distance matrix (row-major). The diagonal is ignored;
+/// the matrix must be exactly symmetric. Computed in `f64`.
+pub fn rips_full(n: usize, full: &[f64], opts: &RipsOptions) -> Result<Barcodes, RipserError> {
+    let opts = opts.check()?;
+    if n == 0 {
+        return Err(RipserError::EmptyInput);
+    }
+    if full.len()
+        != n.checked_mul(n)
+            .ok_or(RipserError::Shape("n * n overflows".into()))?
+    {
+        return Err(RipserError::Shape(format!(
+            "full matrix has {} entries, expected {n} x {n}",
+            full.len()
+        )));
+    }
+    let mut lower = Vec::with_capacity(n * (n - 1) / 2);
+    for i in 0..n {
+        for j in 0..i {
+            let (a, b) = (full[i * n + j], full[j * n + i]);
+            if a != b && !(a.is_nan() && b.is_nan()) {
+                return Err(RipserError::InvalidValue {
+                    location: format!("full[{i}][{j}]"),
+                    value: format!("{a}"),
+                    reason: "matrix is not symmetric",
+                });
+            }
+            lower.push(a);
+        }
+    }
+    let lower = validate_lower(n, &lower)?;
+    run_dense(n, lower, &opts)
+}
+
+/// Barcodes of the Euclidean distances of `n_points` points in `R^ambient_dim`, `coords`
+/// row-major. Distances are computed and the filtration evaluated in `f64`.
+pub fn rips_point_cloud(
+    n_points: usize,
+    ambient_dim: usize,
+    coords: &[f64],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    let opts = opts.check()?;
+    if n_points == 0 {
+        return Err(RipserError::EmptyInput);
+    }
+    if coords.len() != n_points.saturating_mul(ambient_dim) {
+        return Err(RipserError::Shape(format!(
+            "{} coordinates for {n_points} points in dimension {ambient_dim}",
+            coords.len()
+        )));
+    }
+    for (k, &c) in coords.iter().enumerate() {
+        if !c.is_finite() {
+            return Err(RipserError::InvalidValue {
+                location: format!(
+                    "points[{}][{}]",
+                    k / ambient_dim.max(1),
+                    k % ambient_dim.max(1)
+                ),
+                value: format!("{c}"),
+                reason: "coordinates must be finite",
+            });
+        }
+    }
+    let lower = euclidean_lower(n_points, ambient_dim, coords);
+    let lower = validate_lower(n_points, &lower)?;
+    run_dense(n_points, lower, &opts)
+}
+
+/// Barcodes of a sparse distance graph on `n` vertices: edges `(i, j, d)` with `i != j`
+/// (self-loops are ignored, like Ripser; duplicate edges must agree). Missing edges are absent
+/// from the filtration. Without a threshold, all edges are used. Computed in `f64`.
+pub fn rips_sparse(
+    n: usize,
+    edges: &[(usize, usize, f64)],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    let opts = opts.check()?;
+    if n == 0 {
+        return Err(RipserError::EmptyInput);
+    }
+    let mut clean = Vec::with_capacity(edges.len());
+    for (k, &(i, j, d)) in edges.iter().enumerate() {
+        if i >= n || j >= n {
+            return Err(RipserError::Shape(format!(
+                "edge {k} ({i}, {j}) has a vertex >= n = {n}"
+            )));
+        }
+        check_distance(d, || format!("edge {k} ({i}, {j})"))?;
+        if i != j {
+            clean.push((i, j, d + 0.0));
+        }
+    }
+    clean.sort_by_key(|a| (a.0.min(a.1), a.0.max(a.1)));
+    for w in clean.windows(2) {
+        let ka = (w[0].0.min(w[0].1), w[0].0.max(w[0].1));
+        let kb = (w[1].0.min(w[1].1), w[1].0.max(w[1].1));
+        if ka == kb && w[0].2 != w[1].2 {
+            return Err(RipserError::InvalidValue {
+                location: format!("edge ({}, {})", ka.0, ka.1),
+                value: format!("{} and {}", w[0].2, w[1].2),
+                reason: "duplicate edge with different lengths",
+            });
+        }
+    }
+    let thr = opts.threshold.unwrap_or(f64::INFINITY);
+    let graph = SparseGraph::from_edges(n, &clean);
+    run_complex(graph, thr, &opts, 0)
+}
+
+/// Ripser's enclosing radius `min_i max_j d(i, j)` of a lower-triangular matrix (0 for one point).
+pub fn enclosing_radius<T: Copy + PartialOrd + Into<f64>>(n: usize, lower: &[T]) -> f64 {
+    let mut row_max = vec![0.0f64; n];
+    let mut k = 0;
+    for i in 1..n {
+        for j in 0..i {
+            let Some(&d) = lower.get(k) else { break };
+            let d: f64 = d.into();
+            k += 1;
+            if d > row_max[i] {
+                row_max[i] = d;
+            }
+            if d > row_max[j] {
+                row_max[j] = d;
+            }
+        }
+    }
+    row_max.into_iter().fold(f64::INFINITY, f64::min)
+}
+
+fn check_distance<F: Fn() -> String>(d: f64, loc: F) -> Result<(), RipserError> {
+    if d.is_nan() {
+        return Err(RipserError::InvalidValue {
+            location: loc(),
+            value: "NaN".into(),
+            reason: "distances must not be NaN",
+        });
+    }
+    if d.is_infinite() {
+        return Err(RipserError::InvalidValue {
+            location: loc(),
+            value: format!("{d}"),
+            reason: "distances must be finite",
+        });
+    }
+    if d < 0.0 {
+        return Err(RipserError::InvalidValue {
+            location: loc(),
+            value: format!("{d}"),
+            reason: "distances must be non-negative",
+        });
+    }
+    Ok(())
+}
+
+/// Checks the length and values of a lower triangle; normalises `-0.0` to `0.0`.
+fn validate_lower<V: Value>(n: usize, lower: &[V]) -> Result<Vec<V>, RipserError> {
+    if n == 0 {
+        return Err(RipserError::EmptyInput);
+    }
+    let expected = (n as u128) * (n as u128 - 1) / 2;
+    if lower.len() as u128 != expected {
+        return Err(RipserError::Shape(format!(
+            "lower triangle of {n} points needs {expected} entries, got {}",
+            lower.len()
+        )));
+    }
+    let mut out = Vec::with_capacity(lower.len());
+    for (k, &d) in lower.iter().enumerate() {
+        check_distance(d.to_f64(), || {
+            let i = row_of(k);
+            format!("lower[{k}] (row {i}, column {})", k - i * (i - 1) / 2)
+        })?;
+        out.push(if d == V::ZERO { V::ZERO } else { d });
+    }
+    Ok(out)
+}
+
+/// Row `i` of lower-triangle position `k` (`i (i - 1) / 2 <= k < i (i + 1) / 2`).
+fn row_of(k: usize) -> usize {
+    let mut i = ((((8 * k + 1) as f64).sqrt() + 1.0) / 2.0) as usize;
+    while i * (i - 1) / 2 > k {
+        i -= 1;
+    }
+    while (i + 1) * i / 2 <= k {
+        i += 1;
+    }
+    i
+}
+
+fn euclidean_lower(n: usize, dim: usize, coords: &[f64]) -> Vec<f64> {
+    let mut lower = Vec::with_capacity(n * (n - 1) / 2);
+    for i in 0..n {
+        let a = &coords[i * dim..(i + 1) * dim];
+        for j in 0..i {
+            let b = &coords[j * dim..(j + 1) * dim];
+            let s: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+            lower.push(s.sqrt());
+        }
+    }
+    lower
+}
+
+fn run_dense<V: Value>(
+    n: usize,
+    lower: Vec<V>,
+    opts: &CheckedOptions,
+) -> Result<Barcodes, RipserError> {
+    let thr = match opts.threshold {
+        Some(t) => t,
+        None => enclosing_radius_v(n, &lower),
+    };
+    let thr_v = V::floor_from_f64(thr);
+    let m = lower.iter().filter(|&&d| d <= thr_v).count();
+    let total = lower.len();
+    let dense_bytes = (total * std::mem::size_of::<V>()) as u64;
+    if opts.collapse || (opts.threshold.is_some() && (m as f64) < 0.3 * total as f64) {
+        // Sparse representation of the thresholded graph.
+        let mut edges = Vec::with_capacity(m);
+        let mut k = 0;
+        for i in 1..n {
+            for j in 0..i {
+                if lower[k] <= thr_v {
+                    edges.push((i, j, lower[k]));
+                }
+                k += 1;
+            }
+        }
+        drop(lower);
+        let graph = SparseGraph::from_edges(n, &edges);
+        drop(edges);
+        run_complex(graph, thr, opts, 0)
+    } else {
+        run_complex(DenseLower::new(n, lower), thr, opts, dense_bytes)
+    }
+}
+
+fn enclosing_radius_v<V: Value>(n: usize, lower: &[V]) -> f64 {
+    let mut row_max = vec![V::ZERO; n];
+    let mut k = 0;
+    for i in 1..n {
+        for j in 0..i {
+            let d = lower[k];
+            k += 1;
+            row_max[i] = row_max[i].vmax(d);
+            row_max[j] = row_max[j].vmax(d);
+        }
+    }
+    row_max
+        .into_iter()
+        .map(Value::to_f64)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Rough peak-memory estimate (bytes) of the reduction for `m` edges.
+fn estimate_memory(n: usize, m: usize, max_dim: usize, base: u64) -> u64 {
+    let pairs = (n as f64) * (n as f64 - 1.0) / 2.0;
+    let density = if pairs > 0.0 { m as f64 / pairs } else { 0.0 };
+    // Edges: sorted list, column list, pivot map, reduction offsets.
+    let mut bytes = base as f64 + (n as f64) * 64.0 + m as f64 * 96.0;
+    let mut binom = n as f64; // C(n, k + 1), running
+    for d in 1..=max_dim {
+        binom = binom * (n as f64 - d as f64) / (d as f64 + 1.0);
+        if d >= 2 {
+            let faces = ((d + 1) * d / 2) as i32;
+            let count = binom * density.powi(faces);
+            bytes += count * 72.0;
+        }
+    }
+    if bytes > u64::MAX as f64 {
+        u64::MAX
+    } else {
+        bytes as u64
+    }
+}
+
+fn run_complex<V: Value, C: Complex<V> + CollapseInput<V>>(
+    cx: C,
+    thr: f64,
+    opts: &CheckedOptions,
+    base_bytes: u64,
+) -> Result<Barcodes, RipserError> {
+    let n = cx.n();
+    let binom = BinomialTable::new(n, opts.max_dim + 2, opts.max_dim)?;
+    let thr_v = if thr.is_infinite() {
+        V::INFINITY
+    } else {
+        V::floor_from_f64(thr)
+    };
+    let m = cx.count_edges(thr_v);
+    let est = estimate_memory(n, m, opts.max_dim, base_bytes);
+    if est > opts.memory_cap_bytes {
+        return Err(RipserError::MemoryCap {
+            estimated_bytes: est,
+            cap_bytes: opts.memory_cap_bytes,
+        });
+    }
+    let params = Params {
+        max_dim: opts.max_dim,
+        threshold: thr_v,
+        modulus: opts.modulus,
+        cocycles: opts.cocycles,
+        threads: opts.threads,
+    };
+    let work = || {
+        if opts.collapse && opts.max_dim >= 1 {
+            let edges = cx.edge_list(thr_v);
+            let collapsed = collapse_edges(n, edges, params.threads);
+            let graph = SparseGraph::from_edges(n, &collapsed);
+            compute_barcodes(&graph, &binom, &params)
+        } else {
+            compute_barcodes(&cx, &binom, &params)
+        }
+    };
+    let raw = if opts.threads > 1 {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(opts.threads)
+            .build()
+            .map_err(|e| RipserError::ThreadPool(e.to_string()))?;
+        pool.install(work)
+    } else {
+        work()
+    };
+    Ok(Barcodes {
+        dims: raw.dims,
+        cocycles: raw.cocycles,
+        threshold: thr_v.to_f64(),
+        n_points: n,
+    })
+}
+
+/// Edge access needed by the memory estimate and the collapse pre-pass.
+pub(crate) trait CollapseInput<V: Value> {
+    /// Number of edges of length `<= thr`.
+    fn count_edges(&self, thr: V) -> usize;
+    /// Edges of length `<= thr` as `(i, j, d)` with `i > j`.
+    fn edge_list(&self, thr: V) -> Vec<(usize, usize, V)>;
+}
+
+impl<V: Value> CollapseInput<V> for DenseLower<V> {
+    fn count_edges(&self, thr: V) -> usize {
+        self.values().iter().filter(|&&d| d <= thr).count()
+    }
+    fn edge_list(&self, thr: V) -> Vec<(usize, usize, V)> {
+        let mut out = Vec::new();
+        for i in 1..Complex::n(self) {
+            for j in 0..i {
+                let d = self.dist(i, j);
+                if d <= thr {
+                    out.push((i, j, d));
+                }
+            }
+        }
+        out
+    }
+}
+
+impl<V: Value> CollapseInput<V> for SparseGraph<V> {
+    fn count_edges(&self, thr: V) -> usize {
+        self.edge_triples(thr).len()
+    }
+    fn edge_list(&self, thr: V) -> Vec<(usize, usize, V)> {
+        self.edge_triples(thr)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn row_of_matches() {
+        let mut k = 0;
+        for i in 1..50 {
+            for _ in 0..i {
+                assert_eq!(row_of(k), i);
+                k += 1;
+            }
+        }
+    }
+
+    #[test]
+    fn enclosing_radius_simple() {
+        // Points 0, 1, 3 on a line: rows max 3, 2, 3 -> 2.
+        let lower = [1.0f64, 3.0, 2.0];
+        assert_eq!(enclosing_radius(3, &lower), 2.0);
+        assert_eq!(enclosing_radius::<f64>(1, &[]), 0.0);
+    }
+}
+
+/// As [`rips_sparse`] with `f32` lengths, computed in `f32` like Ripser's sparse mode.
+pub fn rips_sparse_f32(
+    n: usize,
+    edges: &[(usize, usize, f32)],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    let opts = opts.check()?;
+    if n == 0 {
+        return Err(RipserError::EmptyInput);
+    }
+    let mut clean = Vec::with_capacity(edges.len());
+    for (k, &(i, j, d)) in edges.iter().enumerate() {
+        if i >= n || j >= n {
+            return Err(RipserError::Shape(format!(
+                "edge {k} ({i}, {j}) has a vertex >= n = {n}"
+            )));
+        }
+        check_distance(f64::from(d), || format!("edge {k} ({i}, {j})"))?;
+        if i != j {
+            clean.push((i, j, d + 0.0));
+        }
+    }
+    let thr = opts.threshold.unwrap_or(f64::INFINITY);
+    let graph = SparseGraph::from_edges(n, &clean);
+    run_complex(graph, thr, &opts, 0)
+}
