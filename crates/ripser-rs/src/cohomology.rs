@@ -367,7 +367,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             }
             outcomes.push(outcome);
         };
-        if threads <= 1 || cols.len() < 256 {
+        if threads <= 1 {
             for j in 0..cols.len() {
                 let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store);
                 let v = std::mem::take(&mut ws.v_out);
@@ -376,7 +376,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             }
         } else {
             let mut start = 0usize;
-            let mut block = 512usize;
+            let mut block = 64usize;
             while start < cols.len() {
                 let end = (start + block).min(cols.len());
                 let first: Vec<FirstPass> = {

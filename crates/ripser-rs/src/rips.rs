@@ -401,30 +401,6 @@ impl<V: Value> CollapseInput<V> for SparseGraph<V> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn row_of_matches() {
-        let mut k = 0;
-        for i in 1..50 {
-            for _ in 0..i {
-                assert_eq!(row_of(k), i);
-                k += 1;
-            }
-        }
-    }
-
-    #[test]
-    fn enclosing_radius_simple() {
-        // Points 0, 1, 3 on a line: rows max 3, 2, 3 -> 2.
-        let lower = [1.0f64, 3.0, 2.0];
-        assert_eq!(enclosing_radius(3, &lower), 2.0);
-        assert_eq!(enclosing_radius::<f64>(1, &[]), 0.0);
-    }
-}
-
 /// As [`rips_sparse`] with `f32` lengths, computed in `f32` like Ripser's sparse mode.
 pub fn rips_sparse_f32(
     n: usize,
@@ -450,4 +426,28 @@ pub fn rips_sparse_f32(
     let thr = opts.threshold.unwrap_or(f64::INFINITY);
     let graph = SparseGraph::from_edges(n, &clean);
     run_complex(graph, thr, &opts, 0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn row_of_matches() {
+        let mut k = 0;
+        for i in 1..50 {
+            for _ in 0..i {
+                assert_eq!(row_of(k), i);
+                k += 1;
+            }
+        }
+    }
+
+    #[test]
+    fn enclosing_radius_simple() {
+        // Points 0, 1, 3 on a line: rows max 3, 2, 3 -> 2.
+        let lower = [1.0f64, 3.0, 2.0];
+        assert_eq!(enclosing_radius(3, &lower), 2.0);
+        assert_eq!(enclosing_radius::<f64>(1, &[]), 0.0);
+    }
 }

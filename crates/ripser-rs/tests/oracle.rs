@@ -37,10 +37,10 @@ fn intervals_by_dim(text: &str) -> Vec<Vec<String>> {
     for line in text.lines() {
         if line.starts_with("persistence intervals in dim") {
             dims.push(Vec::new());
-        } else if line.starts_with(" [") {
-            if let Some(d) = dims.last_mut() {
-                d.push(line.to_string());
-            }
+        } else if line.starts_with(" [")
+            && let Some(d) = dims.last_mut()
+        {
+            d.push(line.to_string());
         }
     }
     for d in &mut dims {

@@ -1,0 +1,244 @@
+//! Property tests against a brute-force persistent homology: enumerate every simplex up to
+//! dimension `max_dim + 1`, order them by (diameter, dimension, Ripser's decreasing index), reduce
+//! the boundary matrix over Z/p with the standard algorithm, and compare the barcode multisets.
+
+use proptest::prelude::*;
+use ripser_rs::{Barcodes, RipsOptions, rips_lower_f32, rips_lower_f64, rips_sparse};
+
+fn binom(n: usize, k: usize) -> u64 {
+    if k > n {
+        return 0;
+    }
+    let mut r = 1u64;
+    for i in 0..k {
+        r = r * (n - i) as u64 / (i + 1) as u64;
+    }
+    r
+}
+
+fn dist(lower: &[f64], i: usize, j: usize) -> f64 {
+    use std::cmp::Ordering::*;
+    match i.cmp(&j) {
+        Greater => lower[i * (i - 1) / 2 + j],
+        Less => lower[j * (j - 1) / 2 + i],
+        Equal => 0.0,
+    }
+}
+
+/// Barcode per dimension (sorted), zero-length intervals dropped.
+fn brute_force(n: usize, lower: &[f64], max_dim: usize, thr: f64, p: u64) -> Vec<Vec<(f64, f64)>> {
+    // All simplices (sorted vertex lists) with diameter <= thr, dims 0..=max_dim+1.
+    let mut simplices: Vec<(f64, usize, u64, Vec<usize>)> = Vec::new();
+    let top = (max_dim + 1).min(n.saturating_sub(1));
+    for mask in 1u32..(1u32 << n) {
+        let verts: Vec<usize> = (0..n).filter(|&v| mask >> v & 1 == 1).collect();
+        let d = verts.len() - 1;
+        if d > top {
+            continue;
+        }
+        let mut diam = 0.0f64;
+        for a in 0..verts.len() {
+            for b in 0..a {
+                diam = diam.max(dist(lower, verts[a], verts[b]));
+            }
+        }
+        if diam > thr {
+            continue;
+        }
+        let idx: u64 = verts
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| binom(v, k + 1))
+            .sum();
+        simplices.push((diam, d, idx, verts));
+    }
+    simplices.sort_by(|a, b| {
+        a.0.partial_cmp(&b.0)
+            .unwrap()
+            .then(a.1.cmp(&b.1))
+            .then(b.2.cmp(&a.2))
+    });
+    let pos: std::collections::HashMap<Vec<usize>, usize> = simplices
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.3.clone(), i))
+        .collect();
+    // Columns: boundary as sparse map row -> coef.
+    let m = simplices.len();
+    let mut cols: Vec<std::collections::BTreeMap<usize, u64>> = Vec::with_capacity(m);
+    for s in &simplices {
+        let mut col = std::collections::BTreeMap::new();
+        if s.3.len() > 1 {
+            for k in 0..s.3.len() {
+                let mut f = s.3.clone();
+                f.remove(k);
+                let c = if k % 2 == 0 { 1 } else { p - 1 };
+                col.insert(pos[&f], c);
+            }
+        }
+        cols.push(col);
+    }
+    let inv = |a: u64| -> u64 {
+        let mut r = 1u64;
+        for _ in 0..p - 2 {
+            r = r * a % p;
+        }
+        r
+    };
+    let mut low_owner: std::collections::HashMap<usize, usize> = Default::default();
+    let mut paired = vec![false; m];
+    let mut pairs = Vec::new();
+    for j in 0..m {
+        while let Some((&low, &cl)) = cols[j].iter().next_back() {
+            match low_owner.get(&low) {
+                Some(&k) => {
+                    let ck = *cols[k].get(&low).unwrap();
+                    let factor = (p - cl * inv(ck) % p) % p;
+                    let colk = cols[k].clone();
+                    for (r, c) in colk {
+                        let e = cols[j].entry(r).or_insert(0);
+                        *e = (*e + factor * c) % p;
+                        if *e == 0 {
+                            cols[j].remove(&r);
+                        }
+                    }
+                }
+                None => {
+                    low_owner.insert(low, j);
+                    paired[low] = true;
+                    paired[j] = true;
+                    pairs.push((low, j));
+                    break;
+                }
+            }
+        }
+    }
+    let mut out = vec![Vec::new(); max_dim + 1];
+    for &(b, d) in &pairs {
+        let dim = simplices[b].1;
+        if dim <= max_dim && simplices[d].0 > simplices[b].0 {
+            out[dim].push((simplices[b].0, simplices[d].0));
+        }
+    }
+    for (i, s) in simplices.iter().enumerate() {
+        if !paired[i]
+            && s.1 <= max_dim
+            && s.1 <= top.saturating_sub(if top > max_dim { 1 } else { 0 })
+        {
+            out[s.1].push((s.0, f64::INFINITY));
+        }
+    }
+    for d in &mut out {
+        d.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    }
+    out
+}
+
+fn sorted(b: &Barcodes, max_dim: usize) -> Vec<Vec<(f64, f64)>> {
+    (0..=max_dim)
+        .map(|d| {
+            let mut v: Vec<(f64, f64)> =
+                b.intervals(d).iter().map(|i| (i.birth, i.death)).collect();
+            v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            v
+        })
+        .collect()
+}
+
+fn enclosing(n: usize, lower: &[f64]) -> f64 {
+    (0..n)
+        .map(|i| (0..n).map(|j| dist(lower, i, j)).fold(0.0, f64::max))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn input() -> impl Strategy<Value = (usize, Vec<f64>)> {
+    (1usize..=12).prop_flat_map(|n| {
+        (Just(n), prop::collection::vec(0u8..4, n * (n - 1) / 2))
+            .prop_map(|(n, v)| (n, v.into_iter().map(f64::from).collect()))
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+
+    #[test]
+    fn matches_brute_force((n, lower) in input(), max_dim in 0usize..=2, p_idx in 0usize..3) {
+        let p = [2u32, 3, 5][p_idx];
+        let dims = if n >= 2 { max_dim.min(n - 2) } else { 0 };
+        let thr = enclosing(n, &lower);
+        let want = brute_force(n, &lower, dims, thr, u64::from(p));
+        let opts = RipsOptions::new().max_dim(dims).modulus(p);
+        let got = rips_lower_f64(n, &lower, &opts).unwrap();
+        prop_assert_eq!(&sorted(&got, dims), &want);
+        let lower32: Vec<f32> = lower.iter().map(|&x| x as f32).collect();
+        let got32 = rips_lower_f32(n, &lower32, &opts).unwrap();
+        prop_assert_eq!(&sorted(&got32, dims), &want);
+        // The enclosing-radius default does not change the barcode.
+        let full = brute_force(n, &lower, dims, f64::INFINITY, u64::from(p));
+        prop_assert_eq!(&full, &want);
+    }
+
+    #[test]
+    fn threshold_matches_brute_force((n, lower) in input(), max_dim in 0usize..=2, t in 0u8..4) {
+        let dims = if n >= 2 { max_dim.min(n - 2) } else { 0 };
+        let thr = f64::from(t);
+        let want = brute_force(n, &lower, dims, thr, 2);
+        let opts = RipsOptions::new().max_dim(dims).threshold(thr);
+        let got = rips_lower_f64(n, &lower, &opts).unwrap();
+        prop_assert_eq!(&sorted(&got, dims), &want);
+        // Same through the sparse entry point (edges above the threshold left out).
+        let mut edges = Vec::new();
+        for i in 1..n {
+            for j in 0..i {
+                if dist(&lower, i, j) <= thr {
+                    edges.push((i, j, dist(&lower, i, j)));
+                }
+            }
+        }
+        let sp = rips_sparse(n, &edges, &RipsOptions::new().max_dim(dims)).unwrap();
+        prop_assert_eq!(&sorted(&sp, dims), &want);
+    }
+
+    #[test]
+    fn thread_count_invariant((n, lower) in input(), max_dim in 0usize..=2, p_idx in 0usize..2) {
+        let p = [2u32, 3][p_idx];
+        let dims = if n >= 2 { max_dim.min(n - 2) } else { 0 };
+        let base = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims).modulus(p).cocycles(true)).unwrap();
+        for threads in [2usize, 3] {
+            let o = RipsOptions::new().max_dim(dims).modulus(p).cocycles(true).threads(threads);
+            let got = rips_lower_f64(n, &lower, &o).unwrap();
+            prop_assert_eq!(&got, &base);
+        }
+    }
+
+    #[test]
+    fn collapse_preserves_barcode((n, lower) in input(), max_dim in 0usize..=2) {
+        let dims = if n >= 2 { max_dim.min(n - 2) } else { 0 };
+        let base = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims)).unwrap();
+        for threads in [1usize, 2] {
+            let got = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims).collapse(true).threads(threads)).unwrap();
+            prop_assert_eq!(sorted(&got, dims), sorted(&base, dims));
+        }
+    }
+}
+
+#[test]
+fn larger_random_inputs_thread_invariant() {
+    // Enough columns for several parallel blocks (adaptive block size starts at 64).
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    for &(n, modulus) in &[(60usize, 2u32), (45, 3)] {
+        let lower: Vec<f64> = (0..n * (n - 1) / 2)
+            .map(|_| f64::from(rng.random_range(0u8..6)))
+            .collect();
+        let o = RipsOptions::new()
+            .max_dim(2)
+            .modulus(modulus)
+            .cocycles(true);
+        let base = rips_lower_f64(n, &lower, &o).unwrap();
+        for threads in [2usize, 3] {
+            let got = rips_lower_f64(n, &lower, &o.clone().threads(threads)).unwrap();
+            assert_eq!(got, base, "n {n} threads {threads}");
+        }
+    }
+}
