@@ -1,0 +1,82 @@
+//! The `ripser-rs` binary: Ripser-identical output on oracle files, and clean failures
+//! (message with line number on stderr, exit code 1) on bad input.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn run(args: &[&str], stdin: &[u8]) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ripser-rs"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(stdin)
+        .expect("write");
+    let out = child.wait_with_output().expect("wait");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn file_and_stdin_match_ripser() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/");
+    let expected = std::fs::read_to_string(format!("{dir}dm_int_ties_50.expected.txt")).unwrap();
+    let path = format!("{dir}dm_int_ties_50.lower_distance_matrix");
+    let (code, out, _) = run(&["--format", "lower-distance", "--dim", "2", &path], b"");
+    assert_eq!(code, 0);
+    assert_eq!(out, expected);
+    let data = std::fs::read(&path).unwrap();
+    let (code, out, _) = run(
+        &["--format", "lower", "--dim", "2", "--threads", "2"],
+        &data,
+    );
+    assert_eq!(code, 0);
+    assert_eq!(out, expected);
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let cases: &[(&[&str], &[u8], &str)] = &[
+        (&["--format", "lower-distance"], b"1\n2,3\n4,5\n", "line 3"),
+        (&["--format", "distance"], b"0 1 2\n1 0\n2 1 0\n", "line 2"),
+        (&["--format", "lower-distance"], b"1\n2,-3\n", "line 2"),
+        (&["--format", "lower-distance"], b"1\n2,nan\n", "line 2"),
+        (&["--format", "point-cloud"], b"0,0\n1,abc\n", "line 2"),
+        (&["--format", "point-cloud"], b"0,0\n1\n", "line 2"),
+        (&["--format", "sparse"], b"0 1 1\n0 1\n", "line 2"),
+        (&["--format", "lower-distance"], b"", "line 1"),
+        (&["--format", "lower-distance"], b"\xff\xfe", "line 1"),
+        (&["--format", "binary"], b"abc", "line 4"),
+        (&["--format", "dipha"], b"not a dipha file", "line 1"),
+    ];
+    for (args, input, needle) in cases {
+        let (code, out, err) = run(args, input);
+        assert_eq!(code, 1, "{args:?} {input:?}: stdout {out} stderr {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr {err:?} lacks {needle}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // Dimension too large for 64-bit simplex indices.
+    let mut big = String::new();
+    for i in 1..3000 {
+        big.push_str(&vec!["1"; i].join(","));
+        big.push('\n');
+    }
+    let (code, _, err) = run(&["--format", "lower", "--dim", "40"], big.as_bytes());
+    assert_eq!(code, 1);
+    assert!(err.contains("overflow"), "{err}");
+    let (code, _, err) = run(&["--modulus", "4"], b"0 1\n1 0\n");
+    assert_eq!(code, 1);
+    assert!(err.contains("prime"), "{err}");
+}
