@@ -63,7 +63,22 @@ impl BinomialTable {
         out.clear();
         let mut top = n;
         for k in (1..=dim + 1).rev() {
-            let v = self.max_vertex(idx, k, top);
+            let v = match k {
+                1 => idx as usize,
+                2 => {
+                    // Largest v with v (v - 1) / 2 <= idx.
+                    let mut v = ((((8 * idx + 1) as f64).sqrt() + 1.0) / 2.0) as usize;
+                    v = v.min(top - 1);
+                    while v > 1 && self.get(v, 2) > idx {
+                        v -= 1;
+                    }
+                    while v + 1 < top && self.get(v + 1, 2) <= idx {
+                        v += 1;
+                    }
+                    v
+                }
+                _ => self.max_vertex(idx, k, top),
+            };
             out.push(v);
             idx -= self.get(v, k);
             top = v;

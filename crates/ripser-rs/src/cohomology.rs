@@ -12,10 +12,11 @@ use std::collections::BinaryHeap;
 
 use rayon::prelude::*;
 
+use crate::adjacency_bits::{AdjacencyBits, MAX_BITS_VERTICES};
 use crate::barcodes::{Cocycle, CocycleEntry, Interval};
 use crate::binomial::BinomialTable;
-use crate::complex::Complex;
-use crate::pivot_map::{PivotMap, pivot_map_with_capacity};
+use crate::complex::{Complex, IndexCursor};
+use crate::pivot_map::{PivotMap, pack_pivot, pivot_map_with_capacity, unpack_pivot};
 use crate::union_find::UnionFind;
 use crate::value::Value;
 
@@ -71,28 +72,41 @@ struct VEntry {
     coef: u32,
 }
 
-/// Reduction matrix columns (compressed), indexed by column position.
+/// Reduction matrix columns: only the (few) nonempty ones are stored.
 #[derive(Default)]
 struct ColumnStore {
-    offsets: Vec<usize>,
+    ranges: PivotMap,
     entries: Vec<VEntry>,
 }
 
 impl ColumnStore {
-    fn with_columns(n: usize) -> Self {
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0);
-        Self {
-            offsets,
-            entries: Vec::new(),
+    fn push_column(&mut self, j: usize, v: &[VEntry]) {
+        if !v.is_empty() {
+            let start = self.entries.len() as u64;
+            self.entries.extend_from_slice(v);
+            self.ranges
+                .insert(j as u64, (start << 24) | v.len().min((1 << 24) - 1) as u64);
+            if v.len() >= (1 << 24) - 1 {
+                // Very long columns: store the length in a second slot.
+                self.ranges.insert(u64::MAX - j as u64, v.len() as u64);
+            }
         }
     }
-    fn push_column(&mut self, v: &[VEntry]) {
-        self.entries.extend_from_slice(v);
-        self.offsets.push(self.entries.len());
-    }
     fn column(&self, j: usize) -> &[VEntry] {
-        &self.entries[self.offsets[j]..self.offsets[j + 1]]
+        match self.ranges.get(&(j as u64)) {
+            None => &[],
+            Some(&r) => {
+                let start = (r >> 24) as usize;
+                let mut len = (r & ((1 << 24) - 1)) as usize;
+                if len == (1 << 24) - 1 {
+                    len = self
+                        .ranges
+                        .get(&(u64::MAX - j as u64))
+                        .map_or(len, |&l| l as usize);
+                }
+                &self.entries[start..start + len]
+            }
+        }
     }
 }
 
@@ -187,7 +201,8 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     ) {
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
         let neg = self.neg(coef);
-        let cob = &mut ws.cob;
+        let buf = &mut ws.buf;
+        buf.clear();
         self.cx.for_each_cofacet(
             &ws.verts,
             V::from_key(key),
@@ -196,7 +211,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             self.binom,
             false,
             |d, i, odd| {
-                cob.push(HeapItem {
+                buf.push(HeapItem {
                     key: d.key(),
                     idx: i,
                     coef: if odd { neg } else { coef },
@@ -204,6 +219,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 true
             },
         );
+        merge_into_heap(&mut ws.cob, &mut ws.buf);
     }
 
     /// Initialises the working coboundary of column `(key, idx)`. Returns `Err(pivot)` for an
@@ -215,12 +231,45 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         idx: u64,
         dim: usize,
         map: &PivotMap,
+        adj: Option<&AdjacencyBits>,
     ) -> Result<Option<HeapItem>, HeapItem> {
         ws.cob.clear();
         ws.red.clear();
         ws.buf.clear();
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
         let mut check_emergent = true;
+        if let Some(adj) = adj {
+            // The filtration-first cofacet of equal diameter: the largest common neighbour j
+            // with all d(j, v) <= diam.
+            let d = V::from_key(key);
+            let verts = &ws.verts;
+            let mut found = None;
+            adj.for_each_common_desc(verts, |j| {
+                let mut cd = d;
+                for &v in verts {
+                    cd = cd.vmax(self.cx.edge_length(j, v));
+                }
+                if cd.key() == key {
+                    found = Some(j);
+                    false
+                } else {
+                    true
+                }
+            });
+            if let Some(j) = found {
+                let mut cur = IndexCursor::new(idx);
+                cur.advance(verts, j, self.binom);
+                let ci = cur.index(j, dim, self.binom);
+                if !map.contains_key(&ci) {
+                    return Err(HeapItem {
+                        key,
+                        idx: ci,
+                        coef: if cur.t % 2 == 1 { self.p - 1 } else { 1 },
+                    });
+                }
+            }
+            check_emergent = false;
+        }
         let mut emergent = None;
         let buf = &mut ws.buf;
         let p = self.p;
@@ -251,7 +300,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         if let Some(e) = emergent {
             return Err(e);
         }
-        ws.cob.extend(ws.buf.drain(..));
+        merge_into_heap(&mut ws.cob, &mut ws.buf);
         Ok(self.get_pivot(&mut ws.cob))
     }
 
@@ -266,9 +315,10 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         mut pivot: Option<HeapItem>,
     ) -> Option<HeapItem> {
         while let Some(pv) = pivot {
-            let Some(&(k, ck)) = map.get(&pv.idx) else {
+            let Some(&packed) = map.get(&pv.idx) else {
                 return Some(pv);
             };
+            let (k, ck) = unpack_pivot(packed);
             let factor = self
                 .neg(((pv.coef as u64 * self.inverse[ck as usize] as u64) % self.p as u64) as u32);
             let (kk, ki) = cols[k];
@@ -305,6 +355,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     }
 
     /// Fully reduces column `j` against `map`; the reduction column is left in `ws.v_out`.
+    #[allow(clippy::too_many_arguments)]
     fn reduce_full(
         &self,
         ws: &mut Workspace,
@@ -313,9 +364,10 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         j: usize,
         map: &PivotMap,
         store: &ColumnStore,
+        adj: Option<&AdjacencyBits>,
     ) -> Outcome {
         let (key, idx) = cols[j];
-        let outcome = match self.init_column(ws, key, idx, dim, map) {
+        let outcome = match self.init_column(ws, key, idx, dim, map, adj) {
             Err(e) => Outcome::Pivot(e),
             Ok(pivot) => match self.reduce(ws, dim, cols, map, store, pivot) {
                 Some(pv) => Outcome::Pivot(pv),
@@ -342,9 +394,13 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         map: &mut PivotMap,
         threads: usize,
         keep_v_for_cocycles: bool,
-    ) -> (Vec<Outcome>, ColumnStore, Vec<Vec<VEntry>>) {
-        let mut store = ColumnStore::with_columns(cols.len());
-        let mut outcomes = Vec::with_capacity(cols.len());
+        edge_lists: &[&[(u64, u64)]],
+    ) -> (Vec<(usize, u64)>, ColumnStore, Vec<Vec<VEntry>>) {
+        let mut adj = (self.n <= MAX_BITS_VERTICES && self.n > 0)
+            .then(|| AdjacencyBits::new(self.n, edge_lists, self.binom));
+        let mut store = ColumnStore::default();
+        // (column, death key) of the intervals of positive length; u64::MAX = essential.
+        let mut outcomes: Vec<(usize, u64)> = Vec::new();
         let mut essential_v: Vec<Vec<VEntry>> = Vec::new();
         let mut ws = Workspace::new();
         let mut record = |j: usize,
@@ -352,24 +408,29 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                           v: &[VEntry],
                           map: &mut PivotMap,
                           store: &mut ColumnStore,
-                          outcomes: &mut Vec<Outcome>| {
+                          outcomes: &mut Vec<(usize, u64)>| {
             match outcome {
                 Outcome::Pivot(pv) => {
-                    map.insert(pv.idx, (j, pv.coef));
-                    store.push_column(v);
+                    map.insert(pv.idx, pack_pivot(j, pv.coef));
+                    store.push_column(j, v);
+                    if pv.key > cols[j].0 {
+                        outcomes.push((j, pv.key));
+                    }
                 }
                 Outcome::Essential => {
-                    store.push_column(&[]);
                     if keep_v_for_cocycles {
                         essential_v.push(v.to_vec());
                     }
+                    outcomes.push((j, u64::MAX));
                 }
             }
-            outcomes.push(outcome);
         };
         if threads <= 1 {
             for j in 0..cols.len() {
-                let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store);
+                if let Some(a) = adj.as_mut() {
+                    a.shrink_to(cols[j].0, edge_lists, self.binom, self.n);
+                }
+                let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store, adj.as_ref());
                 let v = std::mem::take(&mut ws.v_out);
                 record(j, outcome, &v, map, &mut store, &mut outcomes);
                 ws.v_out = v;
@@ -379,6 +440,10 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             let mut block = 64usize;
             while start < cols.len() {
                 let end = (start + block).min(cols.len());
+                if let Some(a) = adj.as_mut() {
+                    a.shrink_to(cols[start].0, edge_lists, self.binom, self.n);
+                }
+                let adj_ro = adj.as_ref();
                 let first: Vec<FirstPass> = {
                     let map_ro: &PivotMap = map;
                     let store_ro = &store;
@@ -386,7 +451,8 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                         .into_par_iter()
                         .with_min_len(16)
                         .map_init(Workspace::new, |ws, j| {
-                            let outcome = self.reduce_full(ws, dim, cols, j, map_ro, store_ro);
+                            let outcome =
+                                self.reduce_full(ws, dim, cols, j, map_ro, store_ro, adj_ro);
                             FirstPass {
                                 outcome,
                                 v: if ws.v_out.is_empty() {
@@ -407,7 +473,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                     };
                     if conflict {
                         redone += 1;
-                        let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store);
+                        let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store, adj_ro);
                         let v = std::mem::take(&mut ws.v_out);
                         record(j, outcome, &v, map, &mut store, &mut outcomes);
                         ws.v_out = v;
@@ -426,6 +492,22 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             }
         }
         (outcomes, store, essential_v)
+    }
+}
+
+/// Moves `buf` into `heap`: one heapify when that is cheaper than pushing one by one.
+fn merge_into_heap(heap: &mut BinaryHeap<HeapItem>, buf: &mut Vec<HeapItem>) {
+    let k = buf.len();
+    let total = heap.len() + k;
+    let log = (usize::BITS - total.leading_zeros()) as usize;
+    if k * log > 2 * total {
+        let mut v = std::mem::take(heap).into_vec();
+        v.append(buf);
+        *heap = BinaryHeap::from(v);
+    } else {
+        for x in buf.drain(..) {
+            heap.push(x);
+        }
     }
 }
 
@@ -478,27 +560,20 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
             .then(|| vec![Vec::new(); params.max_dim + 1]),
     };
 
-    // Dimension 0.
-    let mut edges: Vec<(u64, u64)> = cx
-        .edges(params.threshold, binom)
-        .into_iter()
-        .map(|(d, i)| (d.key(), i))
-        .collect();
-    // Filtration order: diameter ascending, index descending.
-    let asc = |a: &(u64, u64), b: &(u64, u64)| a.0.cmp(&b.0).then(b.1.cmp(&a.1));
-    if params.threads > 1 {
-        edges.par_sort_unstable_by(asc);
-    } else {
-        edges.sort_unstable_by(asc);
-    }
+    // Dimension 0. Edges sorted in column order (diameter descending, index ascending) and
+    // processed in reverse, i.e. in filtration order.
+    let mut edges: Vec<(u64, u64)> = cx.edge_keys(params.threshold, binom);
+    sort_columns(&mut edges, params.threads);
     let mut uf = UnionFind::new(n);
     let mut cols: Vec<(u64, u64)> = Vec::new();
+    let mut tree: Vec<(u64, u64)> = Vec::with_capacity(n.saturating_sub(1));
     let mut verts = Vec::with_capacity(2);
-    for &(key, idx) in &edges {
+    for &(key, idx) in edges.iter().rev() {
         binom.vertices(idx, 1, n, &mut verts);
         let (u, v) = (uf.find(verts[0]), uf.find(verts[1]));
         if u != v {
             uf.link_roots(u, v);
+            tree.push((key, idx));
             let d = V::from_key(key);
             if d > V::ZERO {
                 out.dims[0].push(Interval {
@@ -522,53 +597,55 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
         return out;
     }
     cols.reverse();
-    // All simplices of the current dimension (needed to assemble the next one).
-    let mut simplices: Vec<(u64, u64)> = if params.max_dim >= 2 {
-        edges
-    } else {
-        Vec::new()
-    };
+    tree.reverse();
+    if params.max_dim == 1 {
+        // The edge list is only needed again to assemble dimension 2.
+        edges = Vec::new();
+    }
+    // All simplices of the current dimension (needed to assemble the next one; dimension 1
+    // uses `edges`).
+    let mut simplices: Vec<(u64, u64)> = Vec::new();
 
     for dim in 1..=params.max_dim {
         let mut map = pivot_map_with_capacity(cols.len());
-        let (outcomes, store, essential_v) =
-            red.compute_pairs(dim, &cols, &mut map, params.threads, params.cocycles);
+        let lists: Vec<&[(u64, u64)]> = if edges.is_empty() {
+            vec![&cols, &tree]
+        } else {
+            vec![&edges]
+        };
+        let (reported, store, essential_v) = red.compute_pairs(
+            dim,
+            &cols,
+            &mut map,
+            params.threads,
+            params.cocycles,
+            &lists,
+        );
+        drop(lists);
         let mut ess_it = essential_v.into_iter();
-        for (j, outcome) in outcomes.iter().enumerate() {
+        for &(j, death_key) in &reported {
             let (key, idx) = cols[j];
-            let birth = V::from_key(key);
-            let (interval, v): (Option<Interval>, Option<Vec<VEntry>>) = match *outcome {
-                Outcome::Pivot(pv) => {
-                    let death = V::from_key(pv.key);
-                    if death > birth {
-                        (
-                            Some(Interval {
-                                birth: birth.to_f64(),
-                                death: death.to_f64(),
-                            }),
-                            Some(store.column(j).to_vec()),
-                        )
-                    } else {
-                        (None, None)
-                    }
+            let birth = V::from_key(key).to_f64();
+            let essential = death_key == u64::MAX;
+            out.dims[dim].push(Interval {
+                birth,
+                death: if essential {
+                    f64::INFINITY
+                } else {
+                    V::from_key(death_key).to_f64()
+                },
+            });
+            if let Some(cc) = out.cocycles.as_mut() {
+                let v = if essential {
+                    ess_it.next().unwrap_or_default()
+                } else {
+                    store.column(j).to_vec()
+                };
+                let mut entries = vec![cocycle_entry(binom, n, dim, idx, 1)];
+                for e in v {
+                    entries.push(cocycle_entry(binom, n, dim, e.idx, e.coef));
                 }
-                Outcome::Essential => (
-                    Some(Interval {
-                        birth: birth.to_f64(),
-                        death: f64::INFINITY,
-                    }),
-                    if params.cocycles { ess_it.next() } else { None },
-                ),
-            };
-            if let Some(iv) = interval {
-                out.dims[dim].push(iv);
-                if let Some(cc) = out.cocycles.as_mut() {
-                    let mut entries = vec![cocycle_entry(binom, n, dim, idx, 1)];
-                    for e in v.unwrap_or_default() {
-                        entries.push(cocycle_entry(binom, n, dim, e.idx, e.coef));
-                    }
-                    cc[dim].push(Cocycle { entries });
-                }
+                cc[dim].push(Cocycle { entries });
             }
         }
         drop(store);
@@ -605,8 +682,9 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
             }
             (next_cols, next_all)
         };
+        let current: &[(u64, u64)] = if dim == 1 { &edges } else { &simplices };
         let (mut next_cols, next_all) = if params.threads > 1 {
-            let parts: Vec<_> = simplices.par_chunks(4096).map(gen_chunk).collect();
+            let parts: Vec<_> = current.par_chunks(4096).map(gen_chunk).collect();
             let mut a = Vec::new();
             let mut b = Vec::new();
             for (x, y) in parts {
@@ -615,7 +693,7 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
             }
             (a, b)
         } else {
-            gen_chunk(&simplices)
+            gen_chunk(current)
         };
         sort_columns(&mut next_cols, params.threads);
         cols = next_cols;

@@ -9,8 +9,10 @@ use crate::value::Value;
 pub(crate) trait Complex<V: Value>: Sync {
     /// Number of vertices.
     fn n(&self) -> usize;
-    /// All edges of length `<= thr` as `(length, edge index)`, in no particular order.
-    fn edges(&self, thr: V, binom: &BinomialTable) -> Vec<(V, u64)>;
+    /// Length of the edge `{i, j}` (`i != j`), infinity if absent.
+    fn edge_length(&self, i: usize, j: usize) -> V;
+    /// All edges of length `<= thr` as `(length key, edge index)`, in no particular order.
+    fn edge_keys(&self, thr: V, binom: &BinomialTable) -> Vec<(u64, u64)>;
     /// Calls `f(diameter, index, odd_sign)` for each cofacet of diameter `<= thr` of the simplex with
     /// vertices `verts` (strictly decreasing), diameter `diam` and index `idx`, in decreasing index
     /// order. With `only_above`, only cofacets whose new vertex exceeds `verts[0]`. Stops as soon as
@@ -29,15 +31,15 @@ pub(crate) trait Complex<V: Value>: Sync {
 
 /// Tracks the index bookkeeping of a cofacet enumeration: the new vertex `j` is inserted among the
 /// simplex vertices (`t` of them are larger than `j`).
-struct IndexCursor {
-    t: usize,
+pub(crate) struct IndexCursor {
+    pub(crate) t: usize,
     above: u64,
     below: u64,
 }
 
 impl IndexCursor {
     #[inline]
-    fn new(idx: u64) -> Self {
+    pub(crate) fn new(idx: u64) -> Self {
         Self {
             t: 0,
             above: 0,
@@ -46,7 +48,7 @@ impl IndexCursor {
     }
     /// Moves past all simplex vertices larger than `j`; returns false if `j` is a simplex vertex.
     #[inline]
-    fn advance(&mut self, verts: &[usize], j: usize, binom: &BinomialTable) -> bool {
+    pub(crate) fn advance(&mut self, verts: &[usize], j: usize, binom: &BinomialTable) -> bool {
         let d = verts.len() - 1;
         while self.t <= d && verts[self.t] > j {
             let v = verts[self.t];
@@ -57,7 +59,7 @@ impl IndexCursor {
         !(self.t <= d && verts[self.t] == j)
     }
     #[inline]
-    fn index(&self, j: usize, dim: usize, binom: &BinomialTable) -> u64 {
+    pub(crate) fn index(&self, j: usize, dim: usize, binom: &BinomialTable) -> u64 {
         self.above + binom.get(j, dim + 2 - self.t) + self.below
     }
 }
@@ -97,7 +99,12 @@ impl<V: Value> Complex<V> for DenseLower<V> {
         self.n
     }
 
-    fn edges(&self, thr: V, binom: &BinomialTable) -> Vec<(V, u64)> {
+    #[inline]
+    fn edge_length(&self, i: usize, j: usize) -> V {
+        self.dist(i, j)
+    }
+
+    fn edge_keys(&self, thr: V, binom: &BinomialTable) -> Vec<(u64, u64)> {
         let mut out = Vec::new();
         for i in 1..self.n {
             let base = binom.get(i, 2);
@@ -106,7 +113,7 @@ impl<V: Value> Complex<V> for DenseLower<V> {
                 .enumerate()
             {
                 if d <= thr {
-                    out.push((d, base + j as u64));
+                    out.push((d.key(), base + j as u64));
                 }
             }
         }
@@ -193,12 +200,17 @@ impl<V: Value> Complex<V> for SparseGraph<V> {
         self.neighbors.len()
     }
 
-    fn edges(&self, thr: V, binom: &BinomialTable) -> Vec<(V, u64)> {
+    #[inline]
+    fn edge_length(&self, i: usize, j: usize) -> V {
+        self.dist(i, j).unwrap_or(V::INFINITY)
+    }
+
+    fn edge_keys(&self, thr: V, binom: &BinomialTable) -> Vec<(u64, u64)> {
         let mut out = Vec::new();
         for (i, list) in self.neighbors.iter().enumerate() {
             for &(j, d) in list {
                 if j < i && d <= thr {
-                    out.push((d, binom.edge_index(i, j)));
+                    out.push((d.key(), binom.edge_index(i, j)));
                 }
             }
         }

@@ -34,6 +34,7 @@
 //! # Ok::<(), ripser_rs::RipserError>(())
 //! ```
 
+mod adjacency_bits;
 mod barcodes;
 mod binomial;
 mod cohomology;

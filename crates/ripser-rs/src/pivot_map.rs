@@ -25,8 +25,20 @@ impl Hasher for IndexHasher {
     }
 }
 
-/// Pivot index -> (column position, coefficient of the pivot in that reduced column).
-pub(crate) type PivotMap = HashMap<u64, (usize, u32), BuildHasherDefault<IndexHasher>>;
+/// Pivot index -> packed (column position, coefficient of the pivot in that reduced column).
+pub(crate) type PivotMap = HashMap<u64, u64, BuildHasherDefault<IndexHasher>>;
+
+/// Packs a column position (< 2^48) and a coefficient (< 2^16).
+#[inline]
+pub(crate) fn pack_pivot(col: usize, coef: u32) -> u64 {
+    ((col as u64) << 16) | u64::from(coef)
+}
+
+/// Inverse of [`pack_pivot`].
+#[inline]
+pub(crate) fn unpack_pivot(x: u64) -> (usize, u32) {
+    ((x >> 16) as usize, (x & 0xffff) as u32)
+}
 
 /// An empty map with room for `cap` pivots.
 pub(crate) fn pivot_map_with_capacity(cap: usize) -> PivotMap {
@@ -41,10 +53,13 @@ mod tests {
     fn insert_get() {
         let mut m = pivot_map_with_capacity(4);
         for i in 0..1000u64 {
-            m.insert(i * 7919, (i as usize, 1));
+            m.insert(i * 7919, pack_pivot(i as usize, 1));
         }
         for i in 0..1000u64 {
-            assert_eq!(m.get(&(i * 7919)), Some(&(i as usize, 1)));
+            assert_eq!(
+                m.get(&(i * 7919)).map(|&x| unpack_pivot(x)),
+                Some((i as usize, 1))
+            );
         }
         assert!(!m.contains_key(&1));
     }

@@ -1,0 +1,80 @@
+//! Bit-matrix adjacency of the edges not longer than the current column's diameter. It finds the
+//! emergent-pair candidate of a column (its filtration-first cofacet of equal diameter) with a
+//! word-wise AND instead of scanning every vertex.
+
+use crate::binomial::BinomialTable;
+
+/// One row of `words` 64-bit words per vertex; bit `j` of row `v` is set iff `{v, j}` is present.
+pub(crate) struct AdjacencyBits {
+    words: usize,
+    bits: Vec<u64>,
+    /// Per edge list: how many leading (longest) edges have been removed.
+    removed: Vec<usize>,
+}
+
+/// Largest `n` for which the bit matrix is used (`n^2 / 8` bytes: 200 MiB at 40 000).
+pub(crate) const MAX_BITS_VERTICES: usize = 40_000;
+
+impl AdjacencyBits {
+    /// All edges of the lists (each sorted by length key descending) present.
+    pub(crate) fn new(n: usize, lists: &[&[(u64, u64)]], binom: &BinomialTable) -> Self {
+        let words = n.div_ceil(64);
+        let mut bits = vec![0u64; words * n];
+        let mut verts = Vec::with_capacity(2);
+        for &(_, idx) in lists.iter().flat_map(|l| l.iter()) {
+            binom.vertices(idx, 1, n, &mut verts);
+            let (a, b) = (verts[0], verts[1]);
+            bits[a * words + b / 64] |= 1 << (b % 64);
+            bits[b * words + a / 64] |= 1 << (a % 64);
+        }
+        Self {
+            words,
+            bits,
+            removed: vec![0; lists.len()],
+        }
+    }
+
+    /// Removes every edge whose length key exceeds `key` (the same lists as in `new`).
+    pub(crate) fn shrink_to(
+        &mut self,
+        key: u64,
+        lists: &[&[(u64, u64)]],
+        binom: &BinomialTable,
+        n: usize,
+    ) {
+        let mut verts = Vec::with_capacity(2);
+        for (l, list) in lists.iter().enumerate() {
+            let r = &mut self.removed[l];
+            while *r < list.len() && list[*r].0 > key {
+                binom.vertices(list[*r].1, 1, n, &mut verts);
+                *r += 1;
+                let (a, b) = (verts[0], verts[1]);
+                self.bits[a * self.words + b / 64] &= !(1 << (b % 64));
+                self.bits[b * self.words + a / 64] &= !(1 << (a % 64));
+            }
+        }
+    }
+
+    /// Calls `f(j)` for the common neighbours `j` of all `verts`, in decreasing order, until `f`
+    /// returns `false`.
+    #[inline]
+    pub(crate) fn for_each_common_desc<F: FnMut(usize) -> bool>(&self, verts: &[usize], mut f: F) {
+        let w = self.words;
+        for k in (0..w).rev() {
+            let mut x = u64::MAX;
+            for &v in verts {
+                x &= self.bits[v * w + k];
+                if x == 0 {
+                    break;
+                }
+            }
+            while x != 0 {
+                let bit = 63 - x.leading_zeros() as usize;
+                x &= !(1u64 << bit);
+                if !f(k * 64 + bit) {
+                    return;
+                }
+            }
+        }
+    }
+}
