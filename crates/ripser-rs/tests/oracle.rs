@@ -1,114 +1,120 @@
-//! The stand-in against Ripser's own output (copies of the shared oracle cases), dimensions 0 and 1.
+//! Every Ripser oracle case: our report must equal Ripser's standard output byte for byte, and the
+//! library intervals must equal Ripser's as multisets (at printing precision).
 
-use ripser_rs::{RipsOptions, rips_lower_f32};
+use ripser_rs::cpp_float::format_g6;
+use ripser_rs::input::{InputFormat, parse_input};
+use ripser_rs::report::{ReportSettings, ripser_report};
 
-fn parse_expected(text: &str) -> Vec<Vec<(f64, f64)>> {
-    let mut dims: Vec<Vec<(f64, f64)>> = Vec::new();
+const CASES: &[(&str, &str, InputFormat)] = &[
+    ("pc_figure8_20", "point_cloud", InputFormat::PointCloud),
+    ("pc_sphere_150", "point_cloud", InputFormat::PointCloud),
+    ("pc_torus_300", "point_cloud", InputFormat::PointCloud),
+    (
+        "dm_int_ties_50",
+        "lower_distance_matrix",
+        InputFormat::LowerDistance,
+    ),
+    (
+        "dm_duplicates_90",
+        "lower_distance_matrix",
+        InputFormat::LowerDistance,
+    ),
+    (
+        "traj_210",
+        "lower_distance_matrix",
+        InputFormat::LowerDistance,
+    ),
+];
+
+fn data(name: &str) -> Vec<u8> {
+    let p = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{p}: {e}"))
+}
+
+/// Parses Ripser's output into per-dimension sorted interval strings.
+fn intervals_by_dim(text: &str) -> Vec<Vec<String>> {
+    let mut dims: Vec<Vec<String>> = Vec::new();
     for line in text.lines() {
         if line.starts_with("persistence intervals in dim") {
             dims.push(Vec::new());
-        } else if let Some(rest) = line.trim().strip_prefix('[') {
-            let rest = rest.trim_end_matches(')');
-            let mut it = rest.split(',');
-            let b: f64 = it.next().unwrap().trim().parse().unwrap();
-            let d = it.next().unwrap().trim();
-            let d = if d.is_empty() {
-                f64::INFINITY
-            } else {
-                d.parse().unwrap()
-            };
-            dims.last_mut().unwrap().push((b, d));
+        } else if line.starts_with(" [")
+            && let Some(d) = dims.last_mut()
+        {
+            d.push(line.to_string());
         }
+    }
+    for d in &mut dims {
+        d.sort();
     }
     dims
 }
 
-fn lower_from_file(text: &str) -> (usize, Vec<f32>) {
-    // All values in order (as Ripser's reader takes them); n from the count n (n - 1) / 2.
-    let lower: Vec<f32> = text
-        .split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse().unwrap())
-        .collect();
-    let n = (1..)
-        .find(|&n: &usize| n * (n - 1) / 2 >= lower.len())
-        .unwrap();
-    assert_eq!(n * (n - 1) / 2, lower.len());
-    (n, lower)
-}
-
-fn lower_from_points(text: &str) -> (usize, Vec<f32>) {
-    let pts: Vec<Vec<f32>> = text
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|s| s.trim().parse().unwrap()).collect())
-        .collect();
-    let mut lower = Vec::new();
-    for i in 1..pts.len() {
-        for j in 0..i {
-            let s: f32 = pts[i]
-                .iter()
-                .zip(&pts[j])
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum();
-            lower.push(s.sqrt());
-        }
-    }
-    (pts.len(), lower)
-}
-
-fn close(a: f64, b: f64) -> bool {
-    (a.is_infinite() && b.is_infinite()) || (a - b).abs() <= 1e-5 * (1.0 + b.abs())
-}
-
-fn check(n: usize, lower: &[f32], expected: &str) {
-    let exp = parse_expected(expected);
-    let bars = rips_lower_f32(n, lower, &RipsOptions::new().max_dim(1)).unwrap();
-    for (dim, want) in exp.iter().enumerate().take(2) {
-        let mut got: Vec<(f64, f64)> = bars
+fn run_case(
+    name: &str,
+    ext: &str,
+    fmt: InputFormat,
+    settings: &ReportSettings,
+) -> (String, String) {
+    let input = parse_input(&data(&format!("{name}.{ext}")), fmt).expect("parse");
+    let (text, bars) = ripser_report(&input, settings).expect("compute");
+    let expected = String::from_utf8(data(&format!("{name}.expected.txt"))).expect("utf8");
+    // Multiset check through the library API.
+    let exp = intervals_by_dim(&expected);
+    for (dim, want) in exp.iter().enumerate() {
+        let mut got: Vec<String> = bars
             .intervals(dim)
             .iter()
-            .map(|i| (i.birth, i.death))
+            .map(|iv| {
+                if iv.is_essential() {
+                    format!(" [{}, )", format_g6(iv.birth))
+                } else {
+                    format!(" [{},{})", format_g6(iv.birth), format_g6(iv.death))
+                }
+            })
             .collect();
-        let mut want = want.clone();
-        let key = |x: &(f64, f64)| (x.0, x.1);
-        got.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
-        want.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
-        assert_eq!(got.len(), want.len(), "dim {dim}: {got:?} vs {want:?}");
-        for (g, w) in got.iter().zip(&want) {
-            assert!(
-                close(g.0, w.0) && close(g.1, w.1),
-                "dim {dim}: {g:?} vs {w:?}"
-            );
-        }
+        got.sort();
+        assert_eq!(&got, want, "{name}: dim {dim} intervals differ");
+    }
+    (text, expected)
+}
+
+#[test]
+fn oracle_outputs_identical() {
+    let settings = ReportSettings {
+        dim: 2,
+        ..ReportSettings::default()
+    };
+    for &(name, ext, fmt) in CASES {
+        let (text, expected) = run_case(name, ext, fmt, &settings);
+        assert_eq!(text, expected, "{name}: output differs from Ripser");
     }
 }
 
 #[test]
-fn figure8() {
-    let (n, lower) = lower_from_points(include_str!("data/pc_figure8_20.point_cloud"));
-    check(n, &lower, include_str!("data/pc_figure8_20.expected.txt"));
+fn oracle_outputs_identical_with_threads() {
+    let settings = ReportSettings {
+        dim: 2,
+        threads: 2,
+        ..ReportSettings::default()
+    };
+    for &(name, ext, fmt) in CASES {
+        let (text, expected) = run_case(name, ext, fmt, &settings);
+        assert_eq!(
+            text, expected,
+            "{name}: output differs from Ripser (2 threads)"
+        );
+    }
 }
 
 #[test]
-fn integer_ties() {
-    let (n, lower) = lower_from_file(include_str!("data/dm_int_ties_50.lower_distance_matrix"));
-    check(n, &lower, include_str!("data/dm_int_ties_50.expected.txt"));
-}
-
-#[test]
-fn duplicates() {
-    let (n, lower) = lower_from_file(include_str!("data/dm_duplicates_90.lower_distance_matrix"));
-    check(
-        n,
-        &lower,
-        include_str!("data/dm_duplicates_90.expected.txt"),
-    );
-}
-
-#[test]
-fn trajectory_segments() {
-    let (n, lower) = lower_from_file(include_str!("data/traj_210.lower_distance_matrix"));
-    assert_eq!(n, 210);
-    check(n, &lower, include_str!("data/traj_210.expected.txt"));
+fn oracle_intervals_with_collapse() {
+    let settings = ReportSettings {
+        dim: 2,
+        collapse: true,
+        ..ReportSettings::default()
+    };
+    for &(name, ext, fmt) in CASES {
+        // Collapse changes the reporting order only: compare multisets.
+        let _ = run_case(name, ext, fmt, &settings);
+    }
 }
