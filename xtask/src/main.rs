@@ -6,8 +6,23 @@
 
 use std::process::ExitCode;
 
+mod quadrotor;
+
 /// The experiments this binary knows, with a one-line description each.
-const EXPERIMENTS: &[(&str, &str)] = &[];
+const EXPERIMENTS: &[(&str, &str)] = &[(
+    "quadrotor",
+    "the quadrotor maze: dataset, six topological classes, pictures (--full: the paper's 10000 starts)",
+)];
+
+fn report(result: anyhow::Result<()>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -19,6 +34,7 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        Some("quadrotor") => report(quadrotor::run(&args[1..])),
         Some(other) => {
             eprintln!("error: unknown experiment `{other}` (try `cargo xtask help`)");
             ExitCode::from(2)

@@ -29,6 +29,7 @@ pub mod dataset_file;
 mod error;
 mod generate;
 mod problems;
+pub mod rrt_connect;
 pub mod scenarios;
 mod solve;
 

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use memory_of_motion::scenarios::CartpoleScenario;
-use memory_of_motion::{GenerationParams, MomError, Progress, dataset_file, generate};
+use memory_of_motion::scenarios::{CartpoleScenario, QuadrotorMazeScenario};
+use memory_of_motion::{GenerationParams, MomError, Progress, Scenario, dataset_file, generate};
 
 use crate::parse_list;
 
@@ -12,6 +12,8 @@ use crate::parse_list;
 pub enum FamilyArg {
     /// The paper's cart-pole swing-up.
     Cartpole,
+    /// The paper's quadrotor maze (RRT-Connect initial guesses).
+    QuadrotorMaze,
 }
 
 #[derive(clap::Args)]
@@ -28,12 +30,12 @@ pub struct GenerateArgs {
     /// Number of start states.
     #[arg(long, default_value_t = 100)]
     starts: usize,
-    /// Accepted solutions per start.
-    #[arg(long, default_value_t = 10)]
-    per_start: usize,
-    /// Attempts per start before giving up.
-    #[arg(long, default_value_t = 100)]
-    max_attempts: usize,
+    /// Accepted solutions per start (default: 10 for the cart-pole, 1 for the maze).
+    #[arg(long)]
+    per_start: Option<usize>,
+    /// Attempts per start before giving up (default: 100 for the cart-pole, 1 for the maze).
+    #[arg(long)]
+    max_attempts: Option<usize>,
     /// Solver iteration limit.
     #[arg(long, default_value_t = 1000)]
     max_iter: usize,
@@ -66,23 +68,47 @@ impl Progress for Bar {
 }
 
 pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
-    let FamilyArg::Cartpole = args.family;
-    let mut scenario = if args.zero_start {
-        CartpoleScenario::zero_start()
-    } else {
-        CartpoleScenario::random_starts()
+    let cartpole;
+    let maze;
+    let (scenario, per_start, max_attempts): (&dyn Scenario, usize, usize) = match args.family {
+        FamilyArg::Cartpole => {
+            let mut sc = if args.zero_start {
+                CartpoleScenario::zero_start()
+            } else {
+                CartpoleScenario::random_starts()
+            };
+            if let Some(b) = &args.start_box {
+                let v = parse_list("--start-box", b)?;
+                sc.start_box = v.try_into().map_err(|v: Vec<f64>| {
+                    MomError::InvalidInput(format!("--start-box needs 4 values, got {}", v.len()))
+                })?;
+            }
+            sc.check()?;
+            cartpole = sc;
+            (
+                &cartpole,
+                args.per_start.unwrap_or(10),
+                args.max_attempts.unwrap_or(100),
+            )
+        }
+        FamilyArg::QuadrotorMaze => {
+            if args.zero_start || args.start_box.is_some() {
+                return Err(MomError::InvalidInput(
+                    "--zero-start and --start-box apply to the cart-pole only".into(),
+                ));
+            }
+            maze = QuadrotorMazeScenario::default();
+            (
+                &maze,
+                args.per_start.unwrap_or(1),
+                args.max_attempts.unwrap_or(1),
+            )
+        }
     };
-    if let Some(b) = &args.start_box {
-        let v = parse_list("--start-box", b)?;
-        scenario.start_box = v.try_into().map_err(|v: Vec<f64>| {
-            MomError::InvalidInput(format!("--start-box needs 4 values, got {}", v.len()))
-        })?;
-    }
-    scenario.check()?;
     let params = GenerationParams {
         n_starts: args.starts,
-        solutions_per_start: args.per_start,
-        max_attempts_per_start: args.max_attempts,
+        solutions_per_start: per_start,
+        max_attempts_per_start: max_attempts,
         max_iter: args.max_iter,
         seed: args.seed,
         threads: args.threads,
@@ -94,7 +120,7 @@ pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
     );
     bar.set_message("solving");
     let t = std::time::Instant::now();
-    let ds = generate(&scenario, &params, &Bar(bar.clone()))?;
+    let ds = generate(scenario, &params, &Bar(bar.clone()))?;
     bar.finish_and_clear();
     dataset_file::save(&args.out, &ds)?;
     if let Some(dir) = &args.npy {
