@@ -7,12 +7,19 @@
 use std::process::ExitCode;
 
 mod quadrotor;
+mod warmstart;
 
 /// The experiments this binary knows, with a one-line description each.
-const EXPERIMENTS: &[(&str, &str)] = &[(
-    "quadrotor",
-    "the quadrotor maze: dataset, six topological classes, pictures (--full: the paper's 10000 starts)",
-)];
+const EXPERIMENTS: &[(&str, &str)] = &[
+    (
+        "quadrotor",
+        "the quadrotor maze: dataset, six topological classes, pictures (--full: the paper's 10000 starts)",
+    ),
+    (
+        "warmstart",
+        "warm-start benchmark on the maze: mixture of experts vs MLP, KNN, cold start",
+    ),
+];
 
 fn report(result: anyhow::Result<()>) -> ExitCode {
     match result {
@@ -25,6 +32,9 @@ fn report(result: anyhow::Result<()>) -> ExitCode {
 }
 
 fn main() -> ExitCode {
+    if let Err(e) = homology_cluster::register_plot_font() {
+        eprintln!("warning: {e}");
+    }
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         None | Some("help" | "--help" | "-h") => {
@@ -35,6 +45,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Some("quadrotor") => report(quadrotor::run(&args[1..])),
+        Some("warmstart") => report(warmstart::run(&args[1..])),
         Some(other) => {
             eprintln!("error: unknown experiment `{other}` (try `cargo xtask help`)");
             ExitCode::from(2)

@@ -164,6 +164,10 @@ pub fn run(args: &[String]) -> Result<()> {
             labels_3d = r.labels.clone();
         }
     }
+    memory_of_motion::dataset_file::write_atomic(
+        &o.out.join("labels.json"),
+        serde_json::to_string(&labels_3d)?.as_bytes(),
+    )?;
     let maze = &scenario.maze;
     for (a, b, name) in [(0, 1, "xy"), (0, 2, "xz"), (1, 2, "yz")] {
         plot_projection(

@@ -208,12 +208,25 @@ impl Maze {
                     },
                 )
             };
-            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            // The minimiser lies within the body's bounding radius of the axis point nearest the centre:
+            // L^2 (t - t_c)^2 <= (D + bound)^2 - D^2 with D that point's distance to the centre.
+            let d_center = (a + ab * t_center - center).length();
+            let half_width = if ab.length_squared() > 0.0 {
+                (((d_center + body_bound).powi(2) - d_center * d_center).max(0.0)).sqrt()
+                    / ab.length()
+            } else {
+                0.0
+            };
+            let (mut lo, mut hi) = (
+                (t_center - half_width).max(0.0),
+                (t_center + half_width).min(1.0),
+            );
             let golden = 0.5 * (5f64.sqrt() - 1.0);
             let mut x1 = hi - golden * (hi - lo);
             let mut x2 = lo + golden * (hi - lo);
             let (mut f1, mut f2) = (dist_at(x1).2, dist_at(x2).2);
-            for _ in 0..80 {
+            // 60 golden steps shrink the bracket by 1e-12.5.
+            for _ in 0..60 {
                 if f1 <= f2 {
                     hi = x2;
                     x2 = x1;
@@ -283,6 +296,42 @@ impl Maze {
         self.clearance(position, angles, 0.0) <= 0.0
     }
 
+    /// A lower bound of the body's distance to a capsule: centre-to-axis distance minus both radii.
+    fn lower_bound_distance(&self, center: Vector, obstacle: &Capsule) -> f64 {
+        let body_bound = (self.body.radius * self.body.radius
+            + self.body.half_height * self.body.half_height)
+            .sqrt();
+        let (a, b) = (obstacle.segment.a, obstacle.segment.b);
+        let ab = b - a;
+        let t = if ab.length_squared() > 0.0 {
+            ((center - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + ab * t - center).length() - body_bound - obstacle.radius
+    }
+
+    /// The penalty `phi` alone, from parry's contact queries (GJK/EPA; its distances are accurate to about
+    /// 5e-8 relative, far below what the costs resolve). Used where no gradient is needed (line searches).
+    pub fn penalty_value(&self, x: &[f64]) -> f64 {
+        let pose = Self::body_pose([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+        let m = self.margin;
+        let mut phi = 0.0;
+        let center = Vector::from_array([x[0], x[1], x[2]]);
+        for obstacle in &self.obstacles {
+            if self.lower_bound_distance(center, obstacle) > m {
+                continue;
+            }
+            if let Ok(Some(c)) = query::contact(&pose, &self.body, &Pose::IDENTITY, obstacle, m)
+                && c.dist < m
+            {
+                let e = 1.0 - c.dist / m;
+                phi += e * e;
+            }
+        }
+        phi
+    }
+
     /// The penalty `phi` and its gradient with respect to `(x, y, z, phi, theta, psi)` of a 12-D state.
     pub fn penalty(&self, x: &[f64], gradient: Option<&mut [f64; 6]>) -> f64 {
         let mut contacts = Vec::with_capacity(self.obstacles.len());
@@ -347,7 +396,7 @@ impl CollisionCost {
     }
 
     fn value(&self, x: &DVector<f64>) -> f64 {
-        let phi = self.maze.penalty(x.as_slice(), None);
+        let phi = self.maze.penalty_value(x.as_slice());
         self.weight * phi * phi
     }
 }

@@ -74,7 +74,9 @@ proptest! {
         }
     }
 
-    /// The maze costs: gradient against differences of the value, Hessian equal to the Gauss-Newton form.
+    /// The penalty's gradient against differences of the exact penalty; the costs' derivatives are
+    /// `2 w phi grad(phi)` plus the effort and goal terms, with the Gauss-Newton Hessian; the line-search
+    /// value (parry's GJK) agrees with the exact penalty.
     #[test]
     fn maze_cost_gradients(
         p in prop::collection::vec(-2.5f64..2.5, 3),
@@ -90,31 +92,35 @@ proptest! {
         let u = DVector::from_vec(u);
         let problem = quadrotor_maze_problem(x.clone(), Arc::clone(&maze), &MazeTask::default()).unwrap();
         prop_assume!(maze.clearance([x[0], x[1], x[2]], [x[3], x[4], x[5]], 2.0) > 1e-3);
+        let mut g = [0.0; 6];
+        let phi = maze.penalty(x.as_slice(), Some(&mut g));
+        prop_assert!((maze.penalty_value(x.as_slice()) - phi).abs() < 1e-6 * (1.0 + phi));
+        for i in 0..6 {
+            let fd = |h: f64| {
+                let mut xp = x.clone();
+                xp[i] += h;
+                let mut xm = x.clone();
+                xm[i] -= h;
+                (maze.penalty(xp.as_slice(), None) - maze.penalty(xm.as_slice(), None)) / (2.0 * h)
+            };
+            let (f1, f2) = (fd(1e-5), fd(1e-6));
+            if (f1 - f2).abs() > 1e-5 * (1.0 + f2.abs()) {
+                continue; // non-smooth point
+            }
+            prop_assert!((g[i] - f2).abs() < 1e-5 * (1.0 + f2.abs()), "dphi/dx[{i}] {} vs {f2}", g[i]);
+        }
         let running = problem.running()[0].cost.clone();
         let mut d = CostDerivatives::zeros(12, 4);
         running.derivatives(&x, &u, &mut d);
         let mut dt = TerminalDerivatives::zeros(12);
         problem.terminal().derivatives(&x, &mut dt);
+        let (w_run, w_term) = (0.05 * 100.0, 100.0);
         for i in 0..12 {
-            let h = 1e-6;
-            let mut xp = x.clone();
-            xp[i] += h;
-            let mut xm = x.clone();
-            xm[i] -= h;
-            let fd_r = (running.value(&xp, &u) - running.value(&xm, &u)) / (2.0 * h);
-            let fd_t = (problem.terminal().value(&xp) - problem.terminal().value(&xm)) / (2.0 * h);
-            let smooth = {
-                let h2 = 1e-5;
-                let mut xp2 = x.clone();
-                xp2[i] += h2;
-                let mut xm2 = x.clone();
-                xm2[i] -= h2;
-                let fd2 = (problem.terminal().value(&xp2) - problem.terminal().value(&xm2)) / (2.0 * h2);
-                (fd2 - fd_t).abs() < 1e-4 * (1.0 + fd_t.abs())
-            };
-            if !smooth { continue; }
-            prop_assert!((d.lx[i] - fd_r).abs() < 1e-5 * (1.0 + fd_r.abs()), "running lx[{i}] {} vs {fd_r}", d.lx[i]);
-            prop_assert!((dt.lx[i] - fd_t).abs() < 1e-5 * (1.0 + fd_t.abs()), "terminal lx[{i}] {} vs {fd_t}", dt.lx[i]);
+            let gi = if i < 6 { g[i] } else { 0.0 };
+            prop_assert!((d.lx[i] - 2.0 * w_run * phi * gi).abs() < 1e-9 * (1.0 + d.lx[i].abs()));
+            let goal = [1.75, 1.75, 1.75, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+            let expected = 2000.0 * (x[i] - goal[i]) + 2.0 * w_term * phi * gi;
+            prop_assert!((dt.lx[i] - expected).abs() < 1e-9 * (1.0 + expected.abs()));
         }
         // Gauss-Newton: the collision part of lxx is 2 w g g^T, symmetric positive semi-definite.
         let hess = dt.lxx.clone() - DVector::from_element(12, 2000.0).map(|v| v).as_slice().iter().enumerate().fold(ocp_core::nalgebra::DMatrix::zeros(12, 12), |mut m, (i, &v)| { m[(i, i)] = v; m });

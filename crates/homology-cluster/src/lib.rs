@@ -32,5 +32,5 @@ pub use error::HomologyClusterError;
 pub use filtration::filtration_subset;
 pub use half_life::{HalfLifeOptions, HalfLifeResult, half_life};
 pub use pipeline::{ClusterOptions, ClusterReport, Timings, cluster_trajectories};
-pub use plots::{plot_barcode, plot_persistence_diagram, plot_trajectories};
+pub use plots::{plot_barcode, plot_persistence_diagram, plot_trajectories, register_plot_font};
 pub use single_linkage::{MstEdge, SingleLinkage, single_linkage};

@@ -335,3 +335,15 @@ pub fn plot_trajectories(
         |root| draw(root, t, labels, dims, title),
     )
 }
+
+/// Registers the bundled DejaVu Sans as plotters' `sans-serif` font, so that other plots drawn with plotters
+/// in the same process (SVG text layout and PNG text both need a font) find it. Idempotent.
+///
+/// # Errors
+/// [`HomologyClusterError::Plot`] if the font cannot be registered.
+pub fn register_plot_font() -> Result<(), HomologyClusterError> {
+    ensure_font().map_err(|reason| HomologyClusterError::Plot {
+        path: String::new(),
+        reason,
+    })
+}

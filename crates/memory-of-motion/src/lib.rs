@@ -32,9 +32,13 @@ mod problems;
 pub mod rrt_connect;
 pub mod scenarios;
 mod solve;
+mod warmstart;
 
 pub use dataset::{Dataset, npy_bytes};
 pub use error::MomError;
 pub use generate::{GenerationParams, NoProgress, Progress, Scenario, generate};
 pub use problems::{ProblemKind, with_bounds};
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve};
+pub use warmstart::{
+    Guess, Method, RankedGuess, TrajectoryRegressor, WarmStartModel, WarmStartParams,
+};

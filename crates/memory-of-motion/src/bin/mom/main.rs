@@ -13,9 +13,13 @@ use memory_of_motion::MomError;
 
 mod generate_cmd;
 mod solve_cmd;
+mod train_cmd;
+mod warmstart_cmd;
 
 use generate_cmd::{GenerateArgs, run_generate};
 use solve_cmd::{SolveArgs, run_solve};
+use train_cmd::{TrainArgs, run_train};
+use warmstart_cmd::{WarmstartArgs, run_warmstart};
 
 #[derive(Parser)]
 #[command(
@@ -34,6 +38,10 @@ enum Command {
     Solve(SolveArgs),
     /// Generate a dataset (a memory of motion) by solving many problems of one family.
     Generate(GenerateArgs),
+    /// Train the warm-start predictors (mixture of experts and baselines) on a dataset and its labels.
+    Train(TrainArgs),
+    /// Predict an initial guess from a trained model (and optionally solve from it).
+    Warmstart(WarmstartArgs),
 }
 
 pub(crate) fn parse_list(what: &str, s: &str) -> Result<Vec<f64>, MomError> {
@@ -53,6 +61,8 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Solve(args) => run_solve(args),
         Command::Generate(args) => run_generate(args),
+        Command::Train(args) => run_train(args),
+        Command::Warmstart(args) => run_warmstart(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

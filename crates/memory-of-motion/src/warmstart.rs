@@ -1,0 +1,363 @@
+//! Learned warm starts: predict state and control trajectories from a start state with a Mixture-of-Experts
+//! trained per topological class, or with the baselines (one MLP, a KNN regressor, the cold start).
+
+use std::path::Path;
+
+use moe::{
+    ConcatRegressor, KnnParams, KnnRegressor, Matrix, MixtureOfExperts, MlpParams, MlpRegressor,
+    MoeError, Regressor, StoredModel, TrainObserver,
+};
+use ocp_core::nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+use crate::{Dataset, MomError};
+
+/// A state expert and a control expert side by side (outputs: states, then controls).
+pub type TrajectoryRegressor = ConcatRegressor<MlpRegressor, MlpRegressor>;
+
+/// States (`T + 1`) and controls (`T`) of an initial guess.
+pub type Guess = (Vec<DVector<f64>>, Vec<DVector<f64>>);
+
+/// How to produce an initial guess.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// `x0` at every knot, the system's cold control (hover thrust, zero force) everywhere.
+    Cold,
+    /// One MLP for the states and one for the controls, trained on all data (modality-agnostic).
+    Mlp,
+    /// The average of the `k` nearest training solutions (modality-agnostic).
+    Knn,
+    /// The expert of the gate's most probable class.
+    Moe,
+}
+
+impl Method {
+    /// All methods, baselines first.
+    pub const ALL: [Method; 4] = [Self::Cold, Self::Mlp, Self::Knn, Self::Moe];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cold => "cold",
+            Self::Mlp => "mlp",
+            Self::Knn => "knn",
+            Self::Moe => "moe",
+        }
+    }
+
+    /// Parses a command-line name.
+    ///
+    /// # Errors
+    /// [`MomError::InvalidInput`] listing the names.
+    pub fn from_name(name: &str) -> Result<Self, MomError> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| {
+                MomError::InvalidInput(format!(
+                    "unknown method `{name}` (known: cold, mlp, knn, moe)"
+                ))
+            })
+    }
+}
+
+/// Hyper-parameters of the learned warm starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WarmStartParams {
+    /// Each expert (per class, states and controls): the paper's one hidden layer of 50.
+    pub expert: MlpParams,
+    /// The gate: one hidden layer of 100.
+    pub gate: MlpParams,
+    /// The single-MLP baseline for states and for controls: two hidden layers of 200.
+    pub baseline: MlpParams,
+    /// KNN: `k` in 1..=10 chosen on a validation split.
+    pub knn: KnnParams,
+}
+
+impl Default for WarmStartParams {
+    fn default() -> Self {
+        Self {
+            expert: MlpParams::expert().max_epochs(300).patience(20),
+            gate: MlpParams::gating().max_epochs(300).patience(30),
+            baseline: MlpParams::baseline().max_epochs(300).patience(20),
+            knn: KnnParams::new(),
+        }
+    }
+}
+
+impl WarmStartParams {
+    /// The same settings with every seed derived from `seed`.
+    pub fn seeded(mut self, seed: u64) -> Self {
+        self.expert = self.expert.seed(seed);
+        self.gate = self.gate.seed(seed.wrapping_add(1000));
+        self.baseline = self.baseline.seed(seed.wrapping_add(2000));
+        self.knn = self.knn.seed(seed.wrapping_add(3000));
+        self
+    }
+}
+
+/// One candidate of [`WarmStartModel::predict_ranked`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RankedGuess {
+    /// The class whose expert produced it.
+    pub cluster: usize,
+    /// The gate's probability of that class.
+    pub probability: f64,
+    /// Predicted states (`T + 1`, the first replaced by `x0`).
+    pub xs: Vec<DVector<f64>>,
+    /// Predicted controls (`T`).
+    pub us: Vec<DVector<f64>>,
+}
+
+/// The trained warm-start predictors of one system.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct WarmStartModel {
+    /// The problem family the model was trained on (checked when loading).
+    pub system: String,
+    /// State dimension.
+    pub nx: usize,
+    /// Control dimension.
+    pub nu: usize,
+    /// Running knots.
+    pub horizon: usize,
+    /// The cold start's control.
+    pub cold_control: Vec<f64>,
+    /// Mixture of experts over the topological classes.
+    pub moe: MixtureOfExperts<TrajectoryRegressor>,
+    /// Single-MLP baseline.
+    pub mlp: TrajectoryRegressor,
+    /// KNN baseline.
+    pub knn: KnnRegressor,
+}
+
+impl StoredModel for WarmStartModel {
+    fn kind() -> String {
+        "warm-start-model".into()
+    }
+
+    fn validate(&self) -> Result<(), MoeError> {
+        <MixtureOfExperts<TrajectoryRegressor> as StoredModel>::validate(&self.moe)?;
+        <TrajectoryRegressor as StoredModel>::validate(&self.mlp)?;
+        <KnnRegressor as StoredModel>::validate(&self.knn)?;
+        let outputs = (self.horizon + 1) * self.nx + self.horizon * self.nu;
+        for (what, r) in [
+            ("mixture outputs", self.moe.n_outputs()),
+            ("MLP outputs", self.mlp.n_outputs()),
+            ("KNN outputs", self.knn.n_outputs()),
+        ] {
+            if r != outputs {
+                return Err(MoeError::DimensionMismatch {
+                    what,
+                    expected: outputs,
+                    got: r,
+                });
+            }
+        }
+        if self.cold_control.len() != self.nu {
+            return Err(MoeError::DimensionMismatch {
+                what: "cold control",
+                expected: self.nu,
+                got: self.cold_control.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn moe_err(e: MoeError) -> MomError {
+    MomError::InvalidInput(e.to_string())
+}
+
+impl WarmStartModel {
+    /// Trains every predictor on a dataset and its class labels (one per solution).
+    ///
+    /// # Errors
+    /// [`MomError::InvalidInput`] for mismatched labels, an empty class, or training failures.
+    pub fn train(
+        ds: &Dataset,
+        labels: &[usize],
+        cold_control: &[f64],
+        params: &WarmStartParams,
+        observer: &mut dyn TrainObserver,
+    ) -> Result<Self, MomError> {
+        if labels.len() != ds.len() {
+            return Err(MomError::InvalidInput(format!(
+                "{} labels for {} solutions",
+                labels.len(),
+                ds.len()
+            )));
+        }
+        if cold_control.len() != ds.nu {
+            return Err(MomError::InvalidInput(format!(
+                "cold control has {} entries, expected {}",
+                cold_control.len(),
+                ds.nu
+            )));
+        }
+        let n = ds.len();
+        let (ns, nc) = (ds.knots() * ds.nx, ds.horizon * ds.nu);
+        let x = Matrix::new(n, ds.nx, ds.x0s.clone()).map_err(moe_err)?;
+        let mut y = Vec::with_capacity(n * (ns + nc));
+        for i in 0..n {
+            y.extend_from_slice(ds.states_of(i));
+            y.extend_from_slice(ds.controls_of(i));
+        }
+        let y = Matrix::new(n, ns + nc, y).map_err(moe_err)?;
+        let fit_pair = |p: &MlpParams,
+                        seed: u64,
+                        xc: &Matrix,
+                        yc: &Matrix,
+                        name: &str,
+                        obs: &mut dyn TrainObserver| {
+            let states = p.clone().seed(seed).check()?.fit_observed(
+                xc,
+                &yc.select_columns(0..ns)?,
+                &format!("{name} states"),
+                obs,
+            )?;
+            let controls = p.clone().seed(seed.wrapping_add(1)).check()?.fit_observed(
+                xc,
+                &yc.select_columns(ns..ns + nc)?,
+                &format!("{name} controls"),
+                obs,
+            )?;
+            ConcatRegressor::new(states, controls)
+        };
+        let expert_seed = params.expert.clone().check().map_err(moe_err)?.seed();
+        let gate = params.gate.check().map_err(moe_err)?;
+        let moe = MixtureOfExperts::fit_with(&x, &y, labels, &gate, observer, |c, xc, yc, obs| {
+            fit_pair(
+                &params.expert,
+                expert_seed.wrapping_add(2 * c as u64 + 10),
+                xc,
+                yc,
+                &format!("expert {c}"),
+                obs,
+            )
+        })
+        .map_err(moe_err)?;
+        let baseline_seed = params.baseline.clone().check().map_err(moe_err)?.seed();
+        let mlp = fit_pair(
+            &params.baseline,
+            baseline_seed,
+            &x,
+            &y,
+            "baseline",
+            observer,
+        )
+        .map_err(moe_err)?;
+        let knn = params
+            .knn
+            .check()
+            .map_err(moe_err)?
+            .fit(&x, &y)
+            .map_err(moe_err)?;
+        Ok(Self {
+            system: ds.system.clone(),
+            nx: ds.nx,
+            nu: ds.nu,
+            horizon: ds.horizon,
+            cold_control: cold_control.to_vec(),
+            moe,
+            mlp,
+            knn,
+        })
+    }
+
+    fn check_x0(&self, x0: &[f64]) -> Result<(), MomError> {
+        if x0.len() != self.nx {
+            return Err(MomError::InvalidInput(format!(
+                "x0 has {} entries but the model's system `{}` has {} states",
+                x0.len(),
+                self.system,
+                self.nx
+            )));
+        }
+        ocp_core::check_finite("x0", x0)?;
+        Ok(())
+    }
+
+    fn unflatten(&self, x0: &[f64], out: &[f64]) -> Guess {
+        let ns = (self.horizon + 1) * self.nx;
+        let mut xs: Vec<DVector<f64>> = out[..ns]
+            .chunks(self.nx)
+            .map(DVector::from_row_slice)
+            .collect();
+        xs[0] = DVector::from_row_slice(x0);
+        let us = out[ns..]
+            .chunks(self.nu)
+            .map(DVector::from_row_slice)
+            .collect();
+        (xs, us)
+    }
+
+    /// The initial guess of `method` from `x0`: states (`T + 1`, the first equal to `x0`) and controls.
+    ///
+    /// # Errors
+    /// [`MomError::InvalidInput`] for an `x0` of the wrong dimension or with non-finite entries.
+    pub fn predict(
+        &self,
+        method: Method,
+        x0: &[f64],
+    ) -> Result<Guess, MomError> {
+        self.check_x0(x0)?;
+        let out = match method {
+            Method::Cold => {
+                let xs = vec![DVector::from_row_slice(x0); self.horizon + 1];
+                let us = vec![DVector::from_row_slice(&self.cold_control); self.horizon];
+                return Ok((xs, us));
+            }
+            Method::Mlp => self.mlp.predict(x0),
+            Method::Knn => self.knn.predict(x0),
+            Method::Moe => self.moe.predict(x0),
+        }
+        .map_err(moe_err)?;
+        Ok(self.unflatten(x0, &out))
+    }
+
+    /// The `top` most probable classes' guesses, by decreasing gate probability (the "try the best few
+    /// experts" mode).
+    ///
+    /// # Errors
+    /// As [`WarmStartModel::predict`].
+    pub fn predict_ranked(&self, x0: &[f64], top: usize) -> Result<Vec<RankedGuess>, MomError> {
+        self.check_x0(x0)?;
+        let ranked = self.moe.predict_ranked(x0, top).map_err(moe_err)?;
+        Ok(ranked
+            .into_iter()
+            .map(|r| {
+                let (xs, us) = self.unflatten(x0, &r.output);
+                RankedGuess {
+                    cluster: r.cluster,
+                    probability: r.probability,
+                    xs,
+                    us,
+                }
+            })
+            .collect())
+    }
+
+    /// Number of trainable parameters of the mixture (gate + experts) and of the MLP baseline.
+    pub fn parameter_counts(&self) -> (usize, usize) {
+        (self.moe.n_params(), self.mlp.n_params())
+    }
+
+    /// Writes the model file (versioned header, atomic).
+    ///
+    /// # Errors
+    /// [`MomError::InvalidInput`] wrapping the model-file error.
+    pub fn save(&self, path: &Path) -> Result<(), MomError> {
+        moe::write_model(path, self, &self.system, moe::Encoding::Bincode).map_err(moe_err)
+    }
+
+    /// Reads a model file, refusing a model of another system (when `system` is given), another format or
+    /// version, or a corrupt file.
+    ///
+    /// # Errors
+    /// [`MomError::InvalidInput`] wrapping the model-file error.
+    pub fn load(path: &Path, system: Option<&str>) -> Result<Self, MomError> {
+        let (_, model) = moe::read_model::<Self>(path, system).map_err(moe_err)?;
+        Ok(model)
+    }
+}
