@@ -420,8 +420,7 @@ fn plot_cost_vs_time(path: &Path, curves: &Curves<'_>) -> Result<()> {
         .iter()
         .flat_map(|(_, runs)| runs.iter().filter_map(|(_, tr)| tr.last().map(|p| p.0)))
         .fold(0.0f64, f64::max)
-        .min(1.0)
-        .max(1e-3);
+        .clamp(1e-3, 1.0);
     let grid: Vec<f64> = (0..=100).map(|k| t_max * k as f64 / 100.0).collect();
     let root = SVGBackend::new(path, (760, 480)).into_drawing_area();
     root.fill(&WHITE)?;
