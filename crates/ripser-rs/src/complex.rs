@@ -167,9 +167,12 @@ pub(crate) struct SparseGraph<V> {
 
 impl<V: Value> SparseGraph<V> {
     /// Builds from undirected edges (`i != j`, each listed once; duplicates keep the minimum).
-    pub(crate) fn from_edges(n: usize, edges: &[(usize, usize, V)]) -> Self {
+    pub(crate) fn from_edges<I: IntoIterator<Item = (usize, usize, V)>>(
+        n: usize,
+        edges: I,
+    ) -> Self {
         let mut neighbors: Vec<Vec<(usize, V)>> = vec![Vec::new(); n];
-        for &(i, j, d) in edges {
+        for (i, j, d) in edges {
             if i != j {
                 neighbors[i].push((j, d));
                 neighbors[j].push((i, d));
@@ -269,16 +272,12 @@ impl<V: Value> Complex<V> for SparseGraph<V> {
 }
 
 impl<V: Value> SparseGraph<V> {
-    /// Edges of length `<= thr` as `(i, j, d)` with `i > j`.
-    pub(crate) fn edge_triples(&self, thr: V) -> Vec<(usize, usize, V)> {
-        let mut out = Vec::new();
-        for (i, list) in self.neighbors.iter().enumerate() {
-            for &(j, d) in list {
-                if j < i && d <= thr {
-                    out.push((i, j, d));
-                }
-            }
-        }
-        out
+    /// Number of edges of length `<= thr`.
+    pub(crate) fn count_edges_below(&self, thr: V) -> usize {
+        self.neighbors
+            .iter()
+            .enumerate()
+            .map(|(i, l)| l.iter().filter(|&&(j, d)| j < i && d <= thr).count())
+            .sum()
     }
 }

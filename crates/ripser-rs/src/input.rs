@@ -1,6 +1,8 @@
 //! Parsers for Ripser's input formats. Every error names the 1-based line (for the binary
 //! formats: the 1-based byte offset) where the input went wrong; parsers never panic.
 
+use std::io::BufRead;
+
 use crate::error::RipserError;
 
 /// Ripser's input formats (`--format`).
@@ -123,6 +125,22 @@ fn triangular_n(count: usize, line: usize) -> Result<usize, RipserError> {
     Ok(n)
 }
 
+/// Parses from a reader; the lower-triangular format is streamed line by line, the others are
+/// read into memory first.
+pub fn parse_reader<R: BufRead>(
+    mut reader: R,
+    format: InputFormat,
+) -> Result<ParsedInput, RipserError> {
+    if format == InputFormat::LowerDistance {
+        return parse_lower_stream(reader);
+    }
+    let mut buf = Vec::new();
+    reader
+        .read_to_end(&mut buf)
+        .map_err(|e| perr(1, format!("read error: {e}")))?;
+    parse_input(&buf, format)
+}
+
 /// Parses `bytes` in the given format.
 pub fn parse_input(bytes: &[u8], format: InputFormat) -> Result<ParsedInput, RipserError> {
     match format {
@@ -137,26 +155,65 @@ pub fn parse_input(bytes: &[u8], format: InputFormat) -> Result<ParsedInput, Rip
 }
 
 fn parse_lower(bytes: &[u8]) -> Result<ParsedInput, RipserError> {
-    let lines = tokenized_lines(bytes)?;
+    parse_lower_stream(bytes)
+}
+
+/// Streams a lower-triangular matrix (no token buffering: memory is the values only).
+fn parse_lower_stream<R: BufRead>(mut r: R) -> Result<ParsedInput, RipserError> {
+    let mut line = Vec::new();
+    let mut ln = 0usize;
+    let mut rows = 0usize;
+    let mut last_line = 1usize;
     let mut values = Vec::new();
-    let multi = lines.len() > 1;
-    for (row, (ln, toks)) in lines.iter().enumerate() {
-        if multi && toks.len() != row + 1 {
-            return Err(perr(
-                *ln,
-                format!(
-                    "row has {} entries, expected {} (ragged lower-triangular matrix)",
-                    toks.len(),
-                    row + 1
-                ),
-            ));
+    let mut pending: Option<RipserError> = None;
+    loop {
+        line.clear();
+        let read = r
+            .read_until(b'\n', &mut line)
+            .map_err(|e| perr(ln + 1, format!("read error: {e}")))?;
+        if read == 0 {
+            break;
         }
-        for t in toks {
-            values.push(parse_distance(t, *ln)?);
+        ln += 1;
+        let text =
+            std::str::from_utf8(&line).map_err(|_| perr(ln, "input is not valid UTF-8 text"))?;
+        let mut count = 0usize;
+        for tok in text
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|t| !t.is_empty())
+        {
+            values.push(parse_distance(tok, ln)?);
+            count += 1;
+        }
+        if count == 0 {
+            continue;
+        }
+        last_line = ln;
+        if count != rows + 1 {
+            let e = perr(
+                ln,
+                format!(
+                    "row has {count} entries, expected {} (ragged lower-triangular matrix)",
+                    rows + 1
+                ),
+            );
+            if rows == 0 {
+                pending = Some(e);
+            } else {
+                return Err(pending.take().unwrap_or(e));
+            }
+        }
+        rows += 1;
+        if rows == 2
+            && let Some(e) = pending.take()
+        {
+            return Err(e);
         }
     }
-    let last = lines.last().map_or(1, |l| l.0);
-    let n = triangular_n(values.len(), last)?;
+    if rows == 0 {
+        return Err(perr(1, "empty input"));
+    }
+    let n = triangular_n(values.len(), last_line)?;
     Ok(ParsedInput::Lower { n, values })
 }
 

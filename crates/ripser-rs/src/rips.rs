@@ -141,8 +141,7 @@ pub fn rips_sparse(
         }
     }
     let thr = opts.threshold.unwrap_or(f64::INFINITY);
-    let graph = SparseGraph::from_edges(n, &clean);
-    run_complex(graph, thr, &opts, 0)
+    run_sparse(n, clean, thr, &opts)
 }
 
 /// Ripser's enclosing radius `min_i max_j d(i, j)` of a lower-triangular matrix (0 for one point).
@@ -252,21 +251,39 @@ fn run_dense<V: Value>(
     let total = lower.len();
     let dense_bytes = (total * std::mem::size_of::<V>()) as u64;
     if opts.collapse || (opts.threshold.is_some() && (m as f64) < 0.3 * total as f64) {
-        // Sparse representation of the thresholded graph.
-        let mut edges = Vec::with_capacity(m);
+        // Sparse representation of the thresholded graph (edge-collapsed if requested).
+        check_memory(
+            n,
+            m,
+            opts,
+            dense_bytes + (m * (8 + std::mem::size_of::<V>())) as u64,
+        )?;
+        let mut edges: Vec<(u32, u32, V)> = Vec::with_capacity(m);
         let mut k = 0;
         for i in 1..n {
             for j in 0..i {
                 if lower[k] <= thr_v {
-                    edges.push((i, j, lower[k]));
+                    edges.push((i as u32, j as u32, lower[k]));
                 }
                 k += 1;
             }
         }
         drop(lower);
-        let graph = SparseGraph::from_edges(n, &edges);
+        let edges = if opts.collapse {
+            collapse_edges(n, edges)
+        } else {
+            edges
+        };
+        let graph = SparseGraph::from_edges(
+            n,
+            edges.iter().map(|&(i, j, d)| (i as usize, j as usize, d)),
+        );
         drop(edges);
-        run_complex(graph, thr, opts, 0)
+        let no_collapse = CheckedOptions {
+            collapse: false,
+            ..opts.clone()
+        };
+        run_complex(graph, thr, &no_collapse, 0)
     } else {
         run_complex(DenseLower::new(n, lower), thr, opts, dense_bytes)
     }
@@ -325,13 +342,7 @@ fn run_complex<V: Value, C: Complex<V> + CollapseInput<V>>(
         V::floor_from_f64(thr)
     };
     let m = cx.count_edges(thr_v);
-    let est = estimate_memory(n, m, opts.max_dim, base_bytes);
-    if est > opts.memory_cap_bytes {
-        return Err(RipserError::MemoryCap {
-            estimated_bytes: est,
-            cap_bytes: opts.memory_cap_bytes,
-        });
-    }
+    check_memory(n, m, opts, base_bytes)?;
     let params = Params {
         max_dim: opts.max_dim,
         threshold: thr_v,
@@ -339,16 +350,7 @@ fn run_complex<V: Value, C: Complex<V> + CollapseInput<V>>(
         cocycles: opts.cocycles,
         threads: opts.threads,
     };
-    let work = || {
-        if opts.collapse && opts.max_dim >= 1 {
-            let edges = cx.edge_list(thr_v);
-            let collapsed = collapse_edges(n, edges, params.threads);
-            let graph = SparseGraph::from_edges(n, &collapsed);
-            compute_barcodes(&graph, &binom, &params)
-        } else {
-            compute_barcodes(&cx, &binom, &params)
-        }
-    };
+    let work = || compute_barcodes(&cx, &binom, &params);
     let raw = if opts.threads > 1 {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(opts.threads)
@@ -366,38 +368,21 @@ fn run_complex<V: Value, C: Complex<V> + CollapseInput<V>>(
     })
 }
 
-/// Edge access needed by the memory estimate and the collapse pre-pass.
+/// Edge counting for the memory estimate.
 pub(crate) trait CollapseInput<V: Value> {
     /// Number of edges of length `<= thr`.
     fn count_edges(&self, thr: V) -> usize;
-    /// Edges of length `<= thr` as `(i, j, d)` with `i > j`.
-    fn edge_list(&self, thr: V) -> Vec<(usize, usize, V)>;
 }
 
 impl<V: Value> CollapseInput<V> for DenseLower<V> {
     fn count_edges(&self, thr: V) -> usize {
         self.values().iter().filter(|&&d| d <= thr).count()
     }
-    fn edge_list(&self, thr: V) -> Vec<(usize, usize, V)> {
-        let mut out = Vec::new();
-        for i in 1..Complex::n(self) {
-            for j in 0..i {
-                let d = self.dist(i, j);
-                if d <= thr {
-                    out.push((i, j, d));
-                }
-            }
-        }
-        out
-    }
 }
 
 impl<V: Value> CollapseInput<V> for SparseGraph<V> {
     fn count_edges(&self, thr: V) -> usize {
-        self.edge_triples(thr).len()
-    }
-    fn edge_list(&self, thr: V) -> Vec<(usize, usize, V)> {
-        self.edge_triples(thr)
+        self.count_edges_below(thr)
     }
 }
 
@@ -424,8 +409,56 @@ pub fn rips_sparse_f32(
         }
     }
     let thr = opts.threshold.unwrap_or(f64::INFINITY);
-    let graph = SparseGraph::from_edges(n, &clean);
-    run_complex(graph, thr, &opts, 0)
+    run_sparse(n, clean, thr, &opts)
+}
+
+fn run_sparse<V: Value>(
+    n: usize,
+    edges: Vec<(usize, usize, V)>,
+    thr: f64,
+    opts: &CheckedOptions,
+) -> Result<Barcodes, RipserError> {
+    let thr_v = if thr.is_infinite() {
+        V::INFINITY
+    } else {
+        V::floor_from_f64(thr)
+    };
+    if opts.collapse {
+        if n > u32::MAX as usize {
+            return Err(RipserError::Shape(
+                "edge collapse supports at most 2^32 vertices".into(),
+            ));
+        }
+        let kept: Vec<(u32, u32, V)> = edges
+            .iter()
+            .filter(|e| e.2 <= thr_v && e.0 != e.1)
+            .map(|&(i, j, d)| (i as u32, j as u32, d))
+            .collect();
+        check_memory(n, kept.len(), opts, (kept.len() * 16) as u64)?;
+        drop(edges);
+        let kept = collapse_edges(n, kept);
+        let graph =
+            SparseGraph::from_edges(n, kept.iter().map(|&(i, j, d)| (i as usize, j as usize, d)));
+        let no_collapse = CheckedOptions {
+            collapse: false,
+            ..opts.clone()
+        };
+        run_complex(graph, thr, &no_collapse, 0)
+    } else {
+        let graph = SparseGraph::from_edges(n, edges);
+        run_complex(graph, thr, opts, 0)
+    }
+}
+
+fn check_memory(n: usize, m: usize, opts: &CheckedOptions, base: u64) -> Result<(), RipserError> {
+    let est = estimate_memory(n, m, opts.max_dim, base);
+    if est > opts.memory_cap_bytes {
+        return Err(RipserError::MemoryCap {
+            estimated_bytes: est,
+            cap_bytes: opts.memory_cap_bytes,
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]

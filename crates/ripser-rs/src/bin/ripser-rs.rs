@@ -4,11 +4,11 @@
 //! barcodes as JSON instead. Bad input: a message with the line number on stderr, exit code 1.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
-use ripser_rs::input::{InputFormat, parse_input};
+use ripser_rs::input::{InputFormat, parse_reader};
 use ripser_rs::report::{ReportSettings, ripser_report};
 
 /// Command-line arguments (Ripser's flags plus `--threads`, `--json`, `--collapse`).
@@ -86,18 +86,15 @@ fn run(args: &Args) -> Result<String, String> {
     if args.ratio.is_nan() {
         return Err("invalid ratio".into());
     }
-    let mut bytes = Vec::new();
-    match &args.filename {
+    let input = match &args.filename {
         Some(f) => {
-            bytes = std::fs::read(f).map_err(|e| format!("couldn't open file {f}: {e}"))?;
+            let file =
+                std::fs::File::open(f).map_err(|e| format!("couldn't open file {f}: {e}"))?;
+            parse_reader(std::io::BufReader::with_capacity(1 << 16, file), format)
         }
-        None => {
-            std::io::stdin()
-                .read_to_end(&mut bytes)
-                .map_err(|e| format!("couldn't read standard input: {e}"))?;
-        }
+        None => parse_reader(std::io::stdin().lock(), format),
     }
-    let input = parse_input(&bytes, format).map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())?;
     let settings = ReportSettings {
         dim: args.dim,
         threshold: args.threshold,
