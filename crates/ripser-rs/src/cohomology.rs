@@ -467,10 +467,21 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 let mut redone = 0usize;
                 for (off, fp) in first.into_iter().enumerate() {
                     let j = start + off;
-                    let conflict = match fp.outcome {
-                        Outcome::Pivot(pv) => map.contains_key(&pv.idx),
-                        Outcome::Essential => false,
-                    };
+                    let mut conflict = false;
+                    if let Outcome::Pivot(pv) = fp.outcome {
+                        // One probe both checks for a conflict and claims the pivot.
+                        match map.entry(pv.idx) {
+                            std::collections::hash_map::Entry::Vacant(e) => {
+                                e.insert(pack_pivot(j, pv.coef));
+                                store.push_column(j, &fp.v);
+                                if pv.key > cols[j].0 {
+                                    outcomes.push((j, pv.key));
+                                }
+                                continue;
+                            }
+                            std::collections::hash_map::Entry::Occupied(_) => conflict = true,
+                        }
+                    }
                     if conflict {
                         redone += 1;
                         let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store, adj_ro);

@@ -17,6 +17,19 @@
 //! in `f32`); the `f64` entry points ([`rips_lower_f64`], [`rips_full`], [`rips_point_cloud`],
 //! [`rips_sparse`]) compute in `f64`.
 //!
+//! Edge collapse: [`RipsOptions::collapse`] runs the Boissonnat–Pritam edge collapse (in
+//! Glisse–Pritam's backward "shift" form) before the reduction. The barcode is unchanged (the
+//! order of equal-birth intervals may differ from Ripser's); on low-dimensional data and on
+//! trajectory segment matrices with zero-distance cliques it removes most edges and is one to
+//! two orders of magnitude faster; on high-dimensional random clouds few edges are dominated and
+//! it is slower. It is off by default and in the CLI (whose output must be Ripser's, byte for
+//! byte); `ripser-rs --collapse` turns it on.
+//!
+//! Memory: before allocating, the peak memory is estimated from the number of edges under the
+//! threshold (and, for `max_dim >= 2`, the expected number of higher simplices); inputs above
+//! [`RipsOptions::memory_cap_bytes`] (16 GiB by default) are refused with
+//! [`RipserError::MemoryCap`]. The estimate does not bound the working columns of the reduction.
+//!
 //! Parallelism: [`RipsOptions::threads`] builds a local rayon pool; columns are reduced in parallel
 //! blocks against the pivots known at the start of the block and conflicts are redone
 //! sequentially, so the result is identical for every thread count.

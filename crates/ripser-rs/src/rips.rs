@@ -477,6 +477,79 @@ mod tests {
     }
 
     #[test]
+    fn memory_cap_refuses() {
+        let n = 300;
+        let lower = vec![1.0f64; n * (n - 1) / 2];
+        let opts = RipsOptions::new().max_dim(2).memory_cap_bytes(1 << 20);
+        assert!(matches!(
+            rips_lower_f64(n, &lower, &opts),
+            Err(RipserError::MemoryCap { .. })
+        ));
+        let opts = RipsOptions::new()
+            .max_dim(2)
+            .collapse(true)
+            .memory_cap_bytes(1 << 20);
+        assert!(matches!(
+            rips_lower_f64(n, &lower, &opts),
+            Err(RipserError::MemoryCap { .. })
+        ));
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let err = rips_lower_f64(3, &[1.0, f64::NAN, 2.0], &RipsOptions::new()).unwrap_err();
+        assert!(err.to_string().contains("lower[1]"), "{err}");
+        let err = rips_lower_f32(3, &[1.0, 2.0, -1.0], &RipsOptions::new()).unwrap_err();
+        assert!(err.to_string().contains("lower[2]"), "{err}");
+        assert!(rips_lower_f32(3, &[1.0, 2.0], &RipsOptions::new()).is_err());
+        assert!(rips_lower_f32(0, &[], &RipsOptions::new()).is_err());
+        let err = rips_point_cloud(2, 2, &[0.0, 1.0, f64::INFINITY, 0.0], &RipsOptions::new())
+            .unwrap_err();
+        assert!(err.to_string().contains("points[1][0]"), "{err}");
+        assert!(rips_full(2, &[0.0, 1.0, 2.0, 0.0], &RipsOptions::new()).is_err());
+        assert!(rips_sparse(2, &[(0, 5, 1.0)], &RipsOptions::new()).is_err());
+    }
+
+    #[test]
+    fn entry_points_agree() {
+        // Square with diagonals: one H1 bar [1, sqrt 2).
+        let s = 2f64.sqrt();
+        let lower = [1.0, s, 1.0, 1.0, s, 1.0];
+        let o = RipsOptions::new().max_dim(1);
+        let a = rips_lower_f64(4, &lower, &o).unwrap();
+        let pts = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
+        let b = rips_point_cloud(4, 2, &pts, &o).unwrap();
+        let mut full = vec![0.0; 16];
+        let mut k = 0;
+        for i in 0..4 {
+            for j in 0..i {
+                full[i * 4 + j] = lower[k];
+                full[j * 4 + i] = lower[k];
+                k += 1;
+            }
+        }
+        let c = rips_full(4, &full, &o).unwrap();
+        let edges: Vec<(usize, usize, f64)> = (0..4)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .zip(lower)
+            .map(|((i, j), d)| (i, j, d))
+            .collect();
+        let d = rips_sparse(4, &edges, &o).unwrap();
+        for x in [&b, &c, &d] {
+            assert_eq!(x.intervals(0).len(), a.intervals(0).len());
+            assert_eq!(x.intervals(1).len(), 1);
+            assert!((x.intervals(1)[0].death - s).abs() < 1e-12);
+        }
+        assert_eq!(
+            a.intervals(1),
+            &[crate::Interval {
+                birth: 1.0,
+                death: s
+            }]
+        );
+    }
+
+    #[test]
     fn enclosing_radius_simple() {
         // Points 0, 1, 3 on a line: rows max 3, 2, 3 -> 2.
         let lower = [1.0f64, 3.0, 2.0];

@@ -242,3 +242,80 @@ fn larger_random_inputs_thread_invariant() {
         }
     }
 }
+
+/// Coboundary of a cochain (Z/p), restricted to simplices of diameter <= thr: map simplex ->
+/// coefficient.
+fn coboundary(
+    n: usize,
+    lower: &[f64],
+    thr: f64,
+    cochain: &[(Vec<usize>, u32)],
+    p: u64,
+) -> std::collections::BTreeMap<Vec<usize>, u64> {
+    let mut out = std::collections::BTreeMap::new();
+    for (verts, c) in cochain {
+        for x in 0..n {
+            if verts.contains(&x) {
+                continue;
+            }
+            let mut t = verts.clone();
+            t.push(x);
+            t.sort_unstable();
+            let mut diam = 0.0f64;
+            for a in 0..t.len() {
+                for b in 0..a {
+                    diam = diam.max(dist(lower, t[a], t[b]));
+                }
+            }
+            if diam > thr {
+                continue;
+            }
+            // [t : verts] = (-1)^position of x in t.
+            let pos = t.iter().position(|&v| v == x).unwrap_or(0);
+            let sign = if pos % 2 == 0 { 1 } else { p - 1 };
+            let e = out.entry(t).or_insert(0u64);
+            *e = (*e + sign * u64::from(*c)) % p;
+        }
+    }
+    out.retain(|_, c| *c != 0);
+    out
+}
+
+fn diameter(lower: &[f64], t: &[usize]) -> f64 {
+    let mut d = 0.0f64;
+    for a in 0..t.len() {
+        for b in 0..a {
+            d = d.max(dist(lower, t[a], t[b]));
+        }
+    }
+    d
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 150, .. ProptestConfig::default() })]
+
+    /// Each representative is a cocycle up to its death: its coboundary only contains simplices
+    /// of diameter >= death (and is zero for essential classes).
+    #[test]
+    fn cocycles_are_cocycles((n, lower) in input(), max_dim in 1usize..=2, p_idx in 0usize..2) {
+        prop_assume!(n >= 3);
+        let p = [2u32, 3][p_idx];
+        let dims = max_dim.min(n - 2);
+        let bars = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims).modulus(p).cocycles(true)).unwrap();
+        let thr = bars.threshold();
+        for dim in 1..=dims {
+            let cocycles = bars.cocycles(dim).unwrap();
+            prop_assert_eq!(cocycles.len(), bars.intervals(dim).len());
+            for (iv, cc) in bars.intervals(dim).iter().zip(cocycles) {
+                let chain: Vec<(Vec<usize>, u32)> =
+                    cc.entries.iter().map(|e| (e.vertices.clone(), e.coefficient)).collect();
+                // The birth simplex has the birth diameter.
+                prop_assert_eq!(diameter(&lower, &chain[0].0), iv.birth);
+                let cob = coboundary(n, &lower, thr, &chain, u64::from(p));
+                for t in cob.keys() {
+                    prop_assert!(diameter(&lower, t) >= iv.death, "coboundary entry {:?} below death {}", t, iv.death);
+                }
+            }
+        }
+    }
+}
