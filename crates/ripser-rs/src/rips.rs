@@ -434,7 +434,13 @@ fn run_sparse<V: Value>(
             .filter(|e| e.2 <= thr_v && e.0 != e.1)
             .map(|&(i, j, d)| (i as u32, j as u32, d))
             .collect();
-        check_memory(n, kept.len(), opts, (kept.len() * 16) as u64)?;
+        let bits = (n as u128 * n.div_ceil(64) as u128 * 8).min(u64::MAX as u128) as u64;
+        check_memory(
+            n,
+            kept.len(),
+            opts,
+            (kept.len() as u64 * 16 + n as u64 * 80).saturating_add(bits),
+        )?;
         drop(edges);
         let kept = collapse_edges(n, kept);
         let graph =
@@ -445,6 +451,12 @@ fn run_sparse<V: Value>(
         };
         run_complex(graph, thr, &no_collapse, 0)
     } else {
+        check_memory(
+            n,
+            edges.len(),
+            opts,
+            edges.len() as u64 * 32 + n as u64 * 80,
+        )?;
         let graph = SparseGraph::from_edges(n, edges);
         run_complex(graph, thr, opts, 0)
     }

@@ -57,6 +57,7 @@ fn bad_inputs_fail_cleanly() {
         (&["--format", "lower-distance"], b"\xff\xfe", "line 1"),
         (&["--format", "binary"], b"abc", "line 4"),
         (&["--format", "dipha"], b"not a dipha file", "line 1"),
+        (&["--format", "sparse"], b"0 4000000000 1\n", "memory"),
     ];
     for (args, input, needle) in cases {
         let (code, out, err) = run(args, input);
