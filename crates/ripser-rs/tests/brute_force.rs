@@ -319,3 +319,37 @@ proptest! {
         }
     }
 }
+
+fn input_wide() -> impl Strategy<Value = (usize, Vec<f64>)> {
+    (3usize..=13).prop_flat_map(|n| {
+        (Just(n), prop::collection::vec(0u16..40, n * (n - 1) / 2))
+            .prop_map(|(n, v)| (n, v.into_iter().map(|x| f64::from(x) / 4.0).collect()))
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, .. ProptestConfig::default() })]
+
+    /// The edge collapse preserves the barcode (dense, thresholded dense and sparse paths), on
+    /// inputs with both ties and mostly distinct values.
+    #[test]
+    fn collapse_matches_brute_force((n, lower) in input_wide(), max_dim in 1usize..=2, t in 0u16..40) {
+        let dims = max_dim.min(n - 2);
+        let thr = enclosing(n, &lower);
+        let want = brute_force(n, &lower, dims, thr, 2);
+        let got = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims).collapse(true)).unwrap();
+        prop_assert_eq!(&sorted(&got, dims), &want);
+        let tt = f64::from(t) / 4.0;
+        let want_t = brute_force(n, &lower, dims, tt, 2);
+        let got_t = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims).threshold(tt).collapse(true)).unwrap();
+        prop_assert_eq!(&sorted(&got_t, dims), &want_t);
+        let mut edges = Vec::new();
+        for i in 1..n {
+            for j in 0..i {
+                edges.push((i, j, dist(&lower, i, j)));
+            }
+        }
+        let sp = rips_sparse(n, &edges, &RipsOptions::new().max_dim(dims).threshold(tt).collapse(true).threads(2)).unwrap();
+        prop_assert_eq!(&sorted(&sp, dims), &want_t);
+    }
+}
