@@ -32,16 +32,19 @@ pub struct Options {
     pub threads: usize,
     /// Output folder.
     pub out: PathBuf,
+    /// Reuse this dataset instead of generating one.
+    pub dataset: Option<PathBuf>,
 }
 
 impl Options {
     fn parse(args: &[String]) -> Result<Self> {
         let mut o = Self {
             starts: 2000,
-            filtration_trajectories: 50,
+            filtration_trajectories: 200,
             seed: 0,
             threads: std::thread::available_parallelism().map_or(1, usize::from),
             out: PathBuf::from("results/quadrotor"),
+            dataset: None,
         };
         let mut it = args.iter();
         while let Some(a) = it.next() {
@@ -63,8 +66,9 @@ impl Options {
                 "--seed" => o.seed = value(a)?.parse().context("--seed")?,
                 "--threads" => o.threads = value(a)?.parse().context("--threads")?,
                 "--out" => o.out = PathBuf::from(value(a)?),
+                "--dataset" => o.dataset = Some(PathBuf::from(value(a)?)),
                 other => bail!(
-                    "unknown option `{other}` (options: --full, --starts N, --filtration-trajectories N, --seed S, --threads T, --out DIR)"
+                    "unknown option `{other}` (options: --full, --starts N, --filtration-trajectories N, --seed S, --threads T, --out DIR, --dataset FILE)"
                 ),
             }
         }
@@ -105,22 +109,36 @@ pub fn run(args: &[String]) -> Result<()> {
         seed: o.seed,
         threads: o.threads,
     };
-    eprintln!(
-        "generating {} maze solutions ({} threads)...",
-        o.starts, o.threads
-    );
-    let bar = indicatif::ProgressBar::new(o.starts as u64);
-    let t = Instant::now();
-    let ds = generate(&scenario, &params, &Bar(bar.clone()))?;
-    bar.finish_and_clear();
-    let generation_seconds = t.elapsed().as_secs_f64();
-    eprintln!(
-        "{} of {} accepted in {generation_seconds:.1} s",
-        ds.len(),
-        ds.n_attempts
-    );
-    dataset_file::save(&o.out.join("maze.momd"), &ds)?;
-    ds.export_npy(&o.out)?;
+    let (ds, generation_seconds) = if let Some(path) = &o.dataset {
+        let ds = dataset_file::load(path)?;
+        if ds.system != "quadrotor-maze" {
+            bail!(
+                "{} holds a `{}` dataset, not a quadrotor-maze one",
+                path.display(),
+                ds.system
+            );
+        }
+        eprintln!("using {} ({} solutions)", path.display(), ds.len());
+        (ds, f64::NAN)
+    } else {
+        eprintln!(
+            "generating {} maze solutions ({} threads)...",
+            o.starts, o.threads
+        );
+        let bar = indicatif::ProgressBar::new(o.starts as u64);
+        let t = Instant::now();
+        let ds = generate(&scenario, &params, &Bar(bar.clone()))?;
+        bar.finish_and_clear();
+        let seconds = t.elapsed().as_secs_f64();
+        eprintln!(
+            "{} of {} accepted in {seconds:.1} s",
+            ds.len(),
+            ds.n_attempts
+        );
+        dataset_file::save(&o.out.join("maze.momd"), &ds)?;
+        ds.export_npy(&o.out)?;
+        (ds, seconds)
+    };
 
     let trajectories = Trajectories::new(&ds.states, ds.len(), ds.knots(), ds.nx)?;
     let stride = (ds.len() / o.filtration_trajectories).max(1);

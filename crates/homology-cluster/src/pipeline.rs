@@ -215,9 +215,12 @@ pub fn cluster_trajectories(
     let seg = segment_distance_matrix::<f32>(&subset, &dist_opts)?;
     timings.segment_matrix_s = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
+    // Edge collapse (Boissonnat-Pritam) keeps the barcode and makes trajectory matrices, whose zero-length
+    // cliques defeat Ripser's apparent pairs, an order of magnitude cheaper.
     let mut rips = ripser_rs::RipsOptions::new()
         .max_dim(opts.max_dim)
-        .threads(opts.n_threads);
+        .threads(opts.n_threads)
+        .collapse(true);
     if let Some(th) = opts.threshold {
         rips = rips.threshold(th);
     }

@@ -296,11 +296,7 @@ impl WarmStartModel {
     ///
     /// # Errors
     /// [`MomError::InvalidInput`] for an `x0` of the wrong dimension or with non-finite entries.
-    pub fn predict(
-        &self,
-        method: Method,
-        x0: &[f64],
-    ) -> Result<Guess, MomError> {
+    pub fn predict(&self, method: Method, x0: &[f64]) -> Result<Guess, MomError> {
         self.check_x0(x0)?;
         let out = match method {
             Method::Cold => {
