@@ -320,7 +320,9 @@ fn plot_projection(
             chart.draw_series(std::iter::once(Polygon::new(pts, grey)))?;
         }
     }
-    for (i, &l) in labels.iter().enumerate() {
+    // At most about 400 trajectories keep the picture (and the SVG file) readable.
+    let stride = (labels.len() / 400).max(1);
+    for (i, &l) in labels.iter().enumerate().step_by(stride) {
         let pts: Vec<(f64, f64)> = (0..ds.knots())
             .map(|k| (knot(ds, i, k)[a], knot(ds, i, k)[b]))
             .collect();
@@ -353,7 +355,8 @@ fn plot_3d(path: &Path, ds: &Dataset, labels: &[usize]) -> Result<()> {
         };
         chart.draw_series(LineSeries::new([end(-4.0), end(3.0)], grey.stroke_width(6)))?;
     }
-    for (i, &l) in labels.iter().enumerate() {
+    let stride = (labels.len() / 400).max(1);
+    for (i, &l) in labels.iter().enumerate().step_by(stride) {
         let pts: Vec<(f64, f64, f64)> = (0..ds.knots())
             .map(|k| {
                 let x = knot(ds, i, k);

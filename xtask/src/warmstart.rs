@@ -25,9 +25,18 @@ use rayon::prelude::*;
 use serde_json::json;
 use traj_distance::Trajectories;
 
-/// The guesses compared: the four methods of the paper, and the mixture trying its three most probable
-/// experts (in parallel in a deployment; here one after the other, keeping the best).
-const METHODS: [&str; 5] = ["cold", "mlp", "knn", "moe", "moe-best-of-3"];
+/// The guesses compared: the four methods of the paper, and two ways of using more than the gate's choice:
+/// `moe-cost-ranked` evaluates every expert's predicted trajectory on the problem (one cost evaluation each)
+/// and solves from the cheapest; `moe-best-of-3` solves from the gate's three most probable experts (in
+/// parallel in a deployment; here one after the other, time summed) and keeps the best solution.
+const METHODS: [&str; 6] = [
+    "cold",
+    "mlp",
+    "knn",
+    "moe",
+    "moe-cost-ranked",
+    "moe-best-of-3",
+];
 
 /// A success in the authors' sense: final cost below 100.
 const SUCCESS_COST: f64 = 100.0;
@@ -163,6 +172,21 @@ fn run_method(
         // Sequential cost of trying them all: the time a single core needs.
         best.seconds = total;
         return Ok(best);
+    }
+    if method == "moe-cost-ranked" {
+        let t = Instant::now();
+        let mut best: Option<(f64, memory_of_motion::RankedGuess)> = None;
+        for g in model.predict_ranked(x0, model.moe.n_clusters())? {
+            let c = problem.cost(&g.xs, &g.us)?;
+            if best.as_ref().is_none_or(|(bc, _)| c < *bc) {
+                best = Some((c, g));
+            }
+        }
+        let (_, g) = best.context("the mixture has no experts")?;
+        let ranking = t.elapsed().as_secs_f64();
+        let mut r = solve_from(solver, problem, scenario, g.xs, g.us)?;
+        r.seconds += ranking;
+        return Ok(r);
     }
     let (xs, us) = model.predict(Method::from_name(method)?, x0)?;
     solve_from(solver, problem, scenario, xs, us)
@@ -404,11 +428,12 @@ pub fn run(args: &[String]) -> Result<()> {
     Ok(())
 }
 
-const COLORS: [RGBColor; 5] = [
+const COLORS: [RGBColor; 6] = [
     RGBColor(127, 127, 127),
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
+    RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
 ];
 
@@ -416,10 +441,16 @@ type Curves<'a> = [(&'a str, Vec<(f64, Vec<(f64, f64)>)>)];
 
 /// Mean and standard deviation of log10(cost) against wall-clock time, per method.
 fn plot_cost_vs_time(path: &Path, curves: &Curves<'_>) -> Result<()> {
-    let t_max = curves
+    // Up to the time by which 95 % of the solves have ended.
+    let mut ends: Vec<f64> = curves
         .iter()
         .flat_map(|(_, runs)| runs.iter().filter_map(|(_, tr)| tr.last().map(|p| p.0)))
-        .fold(0.0f64, f64::max)
+        .collect();
+    ends.sort_by(f64::total_cmp);
+    let t_max = ends
+        .get(ends.len() * 95 / 100)
+        .copied()
+        .unwrap_or(1.0)
         .clamp(1e-3, 1.0);
     let grid: Vec<f64> = (0..=100).map(|k| t_max * k as f64 / 100.0).collect();
     let root = SVGBackend::new(path, (760, 480)).into_drawing_area();
