@@ -31,6 +31,9 @@ mod single_linkage;
 pub use error::HomologyClusterError;
 pub use filtration::filtration_subset;
 pub use half_life::{HalfLifeOptions, HalfLifeResult, half_life};
-pub use pipeline::{ClusterOptions, ClusterReport, Timings, cluster_trajectories};
+pub use pipeline::{
+    ClusterOptions, ClusterReport, MemoryEstimate, Step, Timings, cluster_trajectories,
+    cluster_trajectories_observed, memory_estimate,
+};
 pub use plots::{plot_barcode, plot_persistence_diagram, plot_trajectories};
 pub use single_linkage::{MstEdge, SingleLinkage, single_linkage};

@@ -37,8 +37,13 @@ pub struct ClusterOptions {
     pub join_starts: JoinMode,
     /// Join last segments of trajectories sharing their end (default `Auto`).
     pub join_ends: JoinMode,
-    /// Join tolerance relative to the data's bounding-box diagonal (default 1e-9).
+    /// Join tolerance relative to the data's bounding-box diagonal (default 1e-9). Ignored when
+    /// `join_tolerance` is set.
     pub join_rel_tolerance: f64,
+    /// Absolute join tolerance, in the preprocessed (selected and weighted) space: two start (end) points are
+    /// shared when they are at most this far apart. Overrides `join_rel_tolerance`; use it when ends are only
+    /// approximately equal (e.g. solutions accepted at a terminal-cost threshold). Default `None`.
+    pub join_tolerance: Option<f64>,
     /// Threads of the local pools (default 1). Results do not depend on it.
     pub n_threads: usize,
     /// Highest homology dimension (default 1; H1 is what the rule uses).
@@ -63,6 +68,7 @@ impl Default for ClusterOptions {
             join_starts: JoinMode::Auto,
             join_ends: JoinMode::Auto,
             join_rel_tolerance: traj_distance::DEFAULT_JOIN_REL_TOLERANCE,
+            join_tolerance: None,
             n_threads: 1,
             max_dim: 1,
             threshold: None,
@@ -147,6 +153,61 @@ pub fn cluster_trajectories(
     t: &Trajectories<'_>,
     opts: &ClusterOptions,
 ) -> Result<ClusterReport, HomologyClusterError> {
+    cluster_trajectories_observed(t, opts, &mut |_| {})
+}
+
+/// The steps of [`cluster_trajectories`], announced to the observer of [`cluster_trajectories_observed`] as
+/// each one starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Step {
+    /// Preprocessing, the filtration subset and the join counts.
+    Preprocess,
+    /// The segment distance matrix of the filtration subset (`n_segments` rows).
+    SegmentMatrix {
+        /// Segments in the matrix.
+        n_segments: usize,
+    },
+    /// Persistent homology of that matrix.
+    Persistence {
+        /// Points of the filtration.
+        n_segments: usize,
+    },
+    /// Pairwise trajectory distances of all trajectories.
+    Pairwise {
+        /// Trajectories.
+        n_trajectories: usize,
+    },
+    /// Single-linkage labels.
+    Linkage,
+}
+
+impl std::fmt::Display for Step {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Step::Preprocess => write!(f, "preprocessing"),
+            Step::SegmentMatrix { n_segments } => {
+                write!(f, "segment distance matrix ({n_segments} segments)")
+            }
+            Step::Persistence { n_segments } => {
+                write!(f, "persistent homology ({n_segments} points)")
+            }
+            Step::Pairwise { n_trajectories } => {
+                write!(
+                    f,
+                    "pairwise trajectory distances ({n_trajectories} trajectories)"
+                )
+            }
+            Step::Linkage => write!(f, "single linkage"),
+        }
+    }
+}
+
+/// As [`cluster_trajectories`], calling `on_step` as each [`Step`] starts (for progress displays).
+pub fn cluster_trajectories_observed(
+    t: &Trajectories<'_>,
+    opts: &ClusterOptions,
+    on_step: &mut dyn FnMut(Step),
+) -> Result<ClusterReport, HomologyClusterError> {
     let start = Instant::now();
     let mut timings = Timings::default();
     let mut warnings = Vec::new();
@@ -156,6 +217,15 @@ pub fn cluster_trajectories(
             reason: "must be >= 1 (the half-life rule uses H1)".into(),
         });
     }
+    if let Some(tol) = opts.join_tolerance
+        && !(tol.is_finite() && tol >= 0.0)
+    {
+        return Err(HomologyClusterError::InvalidOption {
+            name: "join_tolerance",
+            reason: format!("{tol}; must be finite and >= 0"),
+        });
+    }
+    on_step(Step::Preprocess);
 
     // Preprocessing.
     let mut pre = Preprocess::new().knot_stride(opts.knot_stride);
@@ -177,19 +247,20 @@ pub fn cluster_trajectories(
         opts.filtration_trajectory_stride,
         opts.filtration_knot_stride,
     )?;
-    let dist_opts = DistanceOptions {
+    // The relative tolerance that gives the absolute one on each set (their bounding boxes differ).
+    let rel_for = |p: &Polylines| match opts.join_tolerance {
+        Some(abs) if p.scale() > 0.0 => abs / p.scale(),
+        Some(_) => 0.0,
+        None => opts.join_rel_tolerance,
+    };
+    let dist_opts_for = |p: &Polylines| DistanceOptions {
         join_starts: opts.join_starts,
         join_ends: opts.join_ends,
-        join_rel_tolerance: opts.join_rel_tolerance,
+        join_rel_tolerance: rel_for(p),
         n_threads: opts.n_threads,
         max_bytes: opts.max_matrix_bytes,
     };
-    let joins = count_joined_pairs(
-        &subset,
-        opts.join_starts,
-        opts.join_ends,
-        opts.join_rel_tolerance,
-    )?;
+    let joins = count_joined_pairs(&subset, opts.join_starts, opts.join_ends, rel_for(&subset))?;
     if opts.join_starts == JoinMode::Auto
         && joins.start_pairs > 0
         && joins.start_pairs < joins.total_pairs
@@ -212,9 +283,15 @@ pub fn cluster_trajectories(
 
     // Segment matrix of the subset and its persistent homology.
     let t0 = Instant::now();
-    let seg = segment_distance_matrix::<f32>(&subset, &dist_opts)?;
+    on_step(Step::SegmentMatrix {
+        n_segments: subset.total_segments(),
+    });
+    let seg = segment_distance_matrix::<f32>(&subset, &dist_opts_for(&subset))?;
     timings.segment_matrix_s = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
+    on_step(Step::Persistence {
+        n_segments: seg.n(),
+    });
     let mut rips = ripser_rs::RipsOptions::new()
         .max_dim(opts.max_dim)
         .threads(opts.n_threads);
@@ -251,9 +328,13 @@ pub fn cluster_trajectories(
 
     // Labels for all trajectories.
     let t0 = Instant::now();
-    let pairwise = pairwise_trajectory_distances(&all, &dist_opts)?;
+    on_step(Step::Pairwise {
+        n_trajectories: all.n_polylines(),
+    });
+    let pairwise = pairwise_trajectory_distances(&all, &dist_opts_for(&all))?;
     timings.pairwise_s = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
+    on_step(Step::Linkage);
     let sl = single_linkage(&pairwise, hl.num_clusters)?;
     timings.linkage_s = t0.elapsed().as_secs_f64();
     warnings.extend(sl.warnings.iter().cloned());
@@ -275,4 +356,65 @@ pub fn cluster_trajectories(
         timings,
         warnings,
     })
+}
+
+/// Memory the matrices of [`cluster_trajectories`] will need, estimated from the sizes alone (before any
+/// work): simplification can only lower it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct MemoryEstimate {
+    /// Segments in the persistent homology (upper bound when simplifying).
+    pub n_segments: u64,
+    /// Bytes of the condensed `f32` segment matrix.
+    pub segment_matrix_bytes: u64,
+    /// Bytes of the condensed `f64` pairwise trajectory matrix.
+    pub pairwise_bytes: u64,
+    /// Bytes of the preprocessed trajectories (two copies: all and the filtration subset).
+    pub trajectories_bytes: u64,
+    /// The sum.
+    pub total_bytes: u64,
+}
+
+/// Estimates the memory for `n_trajectories x n_knots x n_dims` input under `opts` (saturating arithmetic).
+///
+/// ```
+/// use homology_cluster::{memory_estimate, ClusterOptions};
+/// let e = memory_estimate(100, 50, 5, &ClusterOptions::default());
+/// assert_eq!(e.n_segments, 4900);
+/// assert_eq!(e.segment_matrix_bytes, 4900 * 4899 / 2 * 4);
+/// assert_eq!(e.pairwise_bytes, 100 * 99 / 2 * 8);
+/// ```
+pub fn memory_estimate(
+    n_trajectories: usize,
+    n_knots: usize,
+    n_dims: usize,
+    opts: &ClusterOptions,
+) -> MemoryEstimate {
+    let strided = |t: u64, k: usize| -> u64 {
+        let k = k.max(1) as u64;
+        if t < 2 { t } else { (t - 1).div_ceil(k) + 1 }
+    };
+    let t = opts.resample.unwrap_or(n_knots) as u64;
+    let t = strided(t, opts.knot_stride);
+    let tf = strided(t, opts.filtration_knot_stride);
+    let n = n_trajectories as u64;
+    let nf = n.div_ceil(opts.filtration_trajectory_stride.max(1) as u64);
+    let n_segments = nf.saturating_mul(tf.saturating_sub(1));
+    let condensed = |k: u64| k.saturating_mul(k.saturating_sub(1)) / 2;
+    let segment_matrix_bytes = condensed(n_segments).saturating_mul(4);
+    let pairwise_bytes = condensed(n).saturating_mul(8);
+    let m = opts.dims.as_ref().map_or(n_dims, Vec::len) as u64;
+    let trajectories_bytes = n
+        .saturating_mul(t)
+        .saturating_add(nf.saturating_mul(tf))
+        .saturating_mul(m)
+        .saturating_mul(8);
+    MemoryEstimate {
+        n_segments,
+        segment_matrix_bytes,
+        pairwise_bytes,
+        trajectories_bytes,
+        total_bytes: segment_matrix_bytes
+            .saturating_add(pairwise_bytes)
+            .saturating_add(trajectories_bytes),
+    }
 }

@@ -193,3 +193,62 @@ fn report_serialises_to_json() {
     assert_eq!(json["h1"].as_array().unwrap().len(), r.h1.len());
     assert!(json["timings"]["total_s"].as_f64().unwrap() >= 0.0);
 }
+
+#[test]
+fn absolute_join_tolerance_joins_approximately_shared_starts() {
+    // Starts jittered by up to 0.03 (so at most 0.03 * 2 * sqrt 2 < 0.09 apart): not joined by the default
+    // relative tolerance, all joined with an absolute tolerance of 0.09, and forcing them is then accepted.
+    let (n, t) = (12, 11);
+    let (data, classes) = disk_dataset(n, t, 11, 0.03);
+    let traj = Trajectories::new(&data, n, t, 2).unwrap();
+    let opts = ClusterOptions {
+        join_tolerance: Some(0.09),
+        ..ClusterOptions::default()
+    };
+    let r = cluster_trajectories(&traj, &opts).unwrap();
+    assert_eq!(r.joined_start_pairs, n * (n - 1) / 2);
+    assert_recovered(&r, &classes, 2);
+    let forced = ClusterOptions {
+        join_starts: JoinMode::Yes,
+        ..opts.clone()
+    };
+    assert!(cluster_trajectories(&traj, &forced).is_ok());
+    // A tolerance below the largest start gap joins only some pairs and says so.
+    let partial = ClusterOptions {
+        join_tolerance: Some(0.02),
+        ..ClusterOptions::default()
+    };
+    let r = cluster_trajectories(&traj, &partial).unwrap();
+    assert!(r.joined_start_pairs < n * (n - 1) / 2);
+    assert!(
+        r.joined_start_pairs == 0 || r.warnings.iter().any(|w| w.contains("starts joined")),
+        "{:?}",
+        r.warnings
+    );
+    let bad = ClusterOptions {
+        join_tolerance: Some(f64::NAN),
+        ..ClusterOptions::default()
+    };
+    assert!(cluster_trajectories(&traj, &bad).is_err());
+}
+
+#[test]
+fn observer_sees_every_step_in_order() {
+    use homology_cluster::{Step, cluster_trajectories_observed};
+    let (n, t) = (6, 7);
+    let (data, _) = disk_dataset(n, t, 2, 0.0);
+    let traj = Trajectories::new(&data, n, t, 2).unwrap();
+    let mut steps = Vec::new();
+    cluster_trajectories_observed(&traj, &ClusterOptions::default(), &mut |s| steps.push(s))
+        .unwrap();
+    assert_eq!(
+        steps,
+        vec![
+            Step::Preprocess,
+            Step::SegmentMatrix { n_segments: 36 },
+            Step::Persistence { n_segments: 36 },
+            Step::Pairwise { n_trajectories: 6 },
+            Step::Linkage
+        ]
+    );
+}

@@ -24,6 +24,7 @@
 //! # Ok::<(), memory_of_motion::MomError>(())
 //! ```
 
+pub mod cluster_input;
 mod dataset;
 pub mod dataset_file;
 mod error;

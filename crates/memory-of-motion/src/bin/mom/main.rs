@@ -11,9 +11,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use memory_of_motion::MomError;
 
+mod cluster_cmd;
 mod generate_cmd;
 mod solve_cmd;
 
+use cluster_cmd::{ClusterArgs, run_cluster};
 use generate_cmd::{GenerateArgs, run_generate};
 use solve_cmd::{SolveArgs, run_solve};
 
@@ -34,6 +36,8 @@ enum Command {
     Solve(SolveArgs),
     /// Generate a dataset (a memory of motion) by solving many problems of one family.
     Generate(GenerateArgs),
+    /// Cluster trajectories by persistent homology (clusters.json and plots).
+    Cluster(ClusterArgs),
 }
 
 pub(crate) fn parse_list(what: &str, s: &str) -> Result<Vec<f64>, MomError> {
@@ -53,6 +57,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Solve(args) => run_solve(args),
         Command::Generate(args) => run_generate(args),
+        Command::Cluster(args) => run_cluster(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,315 @@
+//! Inputs of `mom cluster`: an `N x T x M` float64 `.npy` array or a dataset file, validated and read as
+//! state trajectories (optionally in SO(2) form for the cart-pole).
+//!
+//! Reading is two-phase so that a caller can refuse a too-large input from its shape alone:
+//! [`ClusterSource::open`] reads only the `.npy` header (a dataset file is decoded whole, its size is already
+//! on disk), [`ClusterSource::shape`] gives `(N, T, M)`, and [`ClusterSource::load`] reads and validates the
+//! values.
+
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use crate::{Dataset, MomError, ProblemKind, dataset_file};
+
+/// Whether to map cart-pole states `[x, th, xd, thd]` to `[x, cos th, sin th, xd, thd]`
+/// ([`dynamics::so2_features`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum So2Mode {
+    /// Yes for `paper-cartpole` datasets, no otherwise.
+    #[default]
+    Auto,
+    /// Always (an error unless the input is a `paper-cartpole` dataset).
+    Yes,
+    /// Never.
+    No,
+}
+
+/// What the trajectories were read from.
+enum Origin {
+    Npy {
+        npy: Box<npyz::NpyFile<BufReader<std::fs::File>>>,
+    },
+    Dataset {
+        dataset: Box<Dataset>,
+        so2: bool,
+    },
+}
+
+/// An opened input whose shape is known and whose values are not read yet (for `.npy`).
+pub struct ClusterSource {
+    path: PathBuf,
+    shape: (usize, usize, usize),
+    origin: Origin,
+}
+
+impl std::fmt::Debug for ClusterSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = match &self.origin {
+            Origin::Npy { .. } => "npy",
+            Origin::Dataset { .. } => "dataset",
+        };
+        f.debug_struct("ClusterSource")
+            .field("path", &self.path)
+            .field("shape", &self.shape)
+            .field("kind", &kind)
+            .finish()
+    }
+}
+
+/// Validated trajectories: `n_trajectories x n_knots x n_dims` float64, C order, all finite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClusterInput {
+    /// The values, `data[(i * n_knots + k) * n_dims + d]`.
+    pub data: Vec<f64>,
+    /// `N`.
+    pub n_trajectories: usize,
+    /// `T`.
+    pub n_knots: usize,
+    /// `M`.
+    pub n_dims: usize,
+    /// A phrase saying what the values are (e.g. "paper-cartpole states in SO(2) form").
+    pub description: String,
+    /// The dataset, when the input was a dataset file.
+    pub dataset: Option<Dataset>,
+}
+
+const NPY_MAGIC: &[u8] = b"\x93NUMPY";
+
+fn bad(path: &Path, message: impl Into<String>) -> MomError {
+    MomError::BadFile {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+impl ClusterSource {
+    /// Opens `path`: a `.npy` file (recognised by its magic bytes) or a dataset file.
+    ///
+    /// # Errors
+    /// [`MomError::Io`]; [`MomError::BadFile`] for a shape that is not 3-D, fewer than 2 trajectories or
+    /// knots, no dimension, a dtype other than float64, Fortran order, or a bad dataset file;
+    /// [`MomError::InvalidInput`] for `So2Mode::Yes` on anything but a `paper-cartpole` dataset.
+    pub fn open(path: &Path, so2: So2Mode) -> Result<Self, MomError> {
+        let io = |source| MomError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut head = [0u8; 6];
+        {
+            use std::io::Read;
+            let mut f = std::fs::File::open(path).map_err(io)?;
+            let n = f.read(&mut head).map_err(io)?;
+            if n < head.len() {
+                return Err(bad(path, "too short to be a .npy or dataset file"));
+            }
+        }
+        if head == NPY_MAGIC {
+            if so2 == So2Mode::Yes {
+                return Err(MomError::InvalidInput(
+                    "--so2 needs a paper-cartpole dataset file, not a .npy array".into(),
+                ));
+            }
+            let f = std::fs::File::open(path).map_err(io)?;
+            let npy = npyz::NpyFile::new(BufReader::new(f))
+                .map_err(|e| bad(path, format!("not a readable .npy file: {e}")))?;
+            let dims = npy.shape().to_vec();
+            if dims.len() != 3 {
+                return Err(bad(
+                    path,
+                    format!(
+                        "array of shape {dims:?}; expected 3-D (N trajectories x T knots x M dims)"
+                    ),
+                ));
+            }
+            match npy.dtype() {
+                npyz::DType::Plain(ts) if ts.to_string().ends_with("f8") => {}
+                other => {
+                    return Err(bad(
+                        path,
+                        format!("dtype {}; expected float64 ('<f8')", other.descr()),
+                    ));
+                }
+            }
+            if npy.order() != npyz::Order::C {
+                return Err(bad(path, "Fortran-ordered array; expected C order"));
+            }
+            let conv = |v: u64| usize::try_from(v).unwrap_or(usize::MAX);
+            let shape = (conv(dims[0]), conv(dims[1]), conv(dims[2]));
+            check_shape(path, shape)?;
+            return Ok(Self {
+                path: path.to_path_buf(),
+                shape,
+                origin: Origin::Npy { npy: Box::new(npy) },
+            });
+        }
+        let dataset = dataset_file::load(path)?;
+        let is_cartpole = dataset.system == ProblemKind::PaperCartpole.name();
+        let so2 = match so2 {
+            So2Mode::Auto => is_cartpole,
+            So2Mode::No => false,
+            So2Mode::Yes if is_cartpole => true,
+            So2Mode::Yes => {
+                return Err(MomError::InvalidInput(format!(
+                    "--so2 applies to paper-cartpole datasets; {} holds `{}`",
+                    path.display(),
+                    dataset.system
+                )));
+            }
+        };
+        let shape = (
+            dataset.len(),
+            dataset.knots(),
+            if so2 { 5 } else { dataset.nx },
+        );
+        check_shape(path, shape)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            shape,
+            origin: Origin::Dataset {
+                dataset: Box::new(dataset),
+                so2,
+            },
+        })
+    }
+
+    /// `(N, T, M)` of the trajectories that [`ClusterSource::load`] will return.
+    pub fn shape(&self) -> (usize, usize, usize) {
+        self.shape
+    }
+
+    /// Reads (for `.npy`) and validates the values.
+    ///
+    /// # Errors
+    /// [`MomError::BadFile`] for unreadable data or a NaN/inf value (named by trajectory, knot and dimension).
+    pub fn load(self) -> Result<ClusterInput, MomError> {
+        let (n, t, m) = self.shape;
+        let path = self.path;
+        let (data, description, dataset) = match self.origin {
+            Origin::Npy { npy } => {
+                let data: Vec<f64> = npy
+                    .into_vec()
+                    .map_err(|e| bad(&path, format!("cannot read the array: {e}")))?;
+                (data, format!("{n} x {t} x {m} array"), None)
+            }
+            Origin::Dataset { dataset, so2 } => {
+                let data = if so2 {
+                    let mut out = Vec::with_capacity(n * t * 5);
+                    for x in dataset.states.chunks_exact(4) {
+                        out.extend(dynamics::so2_features(&[x[0], x[1], x[2], x[3]]));
+                    }
+                    out
+                } else {
+                    dataset.states.clone()
+                };
+                let what = if so2 {
+                    format!(
+                        "{} states in SO(2) form [x, cos th, sin th, xd, thd]",
+                        dataset.system
+                    )
+                } else {
+                    format!("{} states", dataset.system)
+                };
+                (data, what, Some(*dataset))
+            }
+        };
+        if data.len() != n * t * m {
+            return Err(bad(
+                &path,
+                format!("{} values for shape {n} x {t} x {m}", data.len()),
+            ));
+        }
+        if let Some(pos) = data.iter().position(|v| !v.is_finite()) {
+            return Err(bad(
+                &path,
+                format!(
+                    "non-finite value {} at trajectory {}, knot {}, dimension {}",
+                    data[pos],
+                    pos / (t * m),
+                    (pos / m) % t,
+                    pos % m
+                ),
+            ));
+        }
+        Ok(ClusterInput {
+            data,
+            n_trajectories: n,
+            n_knots: t,
+            n_dims: m,
+            description,
+            dataset,
+        })
+    }
+}
+
+fn check_shape(path: &Path, (n, t, m): (usize, usize, usize)) -> Result<(), MomError> {
+    if n < 2 {
+        return Err(bad(
+            path,
+            format!("{n} trajectories; clustering needs at least 2"),
+        ));
+    }
+    if t < 2 {
+        return Err(bad(
+            path,
+            format!("{t} knots per trajectory; at least 2 are needed (one segment)"),
+        ));
+    }
+    if m == 0 {
+        return Err(bad(path, "0 dimensions per knot"));
+    }
+    if n.checked_mul(t).and_then(|x| x.checked_mul(m)).is_none() {
+        return Err(bad(path, format!("shape {n} x {t} x {m} overflows")));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(name: &str, data: &[f64], shape: &[u64]) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("mom-cluster-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, crate::npy_bytes(data, shape).unwrap()).unwrap();
+        p
+    }
+
+    #[test]
+    fn npy_roundtrip_and_nan_is_named() {
+        let data: Vec<f64> = (0..2 * 3 * 2).map(f64::from).collect();
+        let p = write("ok.npy", &data, &[2, 3, 2]);
+        let src = ClusterSource::open(&p, So2Mode::Auto).unwrap();
+        assert_eq!(src.shape(), (2, 3, 2));
+        assert_eq!(src.load().unwrap().data, data);
+        let mut bad_data = data.clone();
+        bad_data[(3 + 2) * 2 + 1] = f64::INFINITY; // trajectory 1, knot 2, dim 1
+        let p = write("inf.npy", &bad_data, &[2, 3, 2]);
+        let e = ClusterSource::open(&p, So2Mode::Auto)
+            .unwrap()
+            .load()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("trajectory 1, knot 2, dimension 1"), "{e}");
+    }
+
+    #[test]
+    fn shapes_are_checked() {
+        let p = write("2d.npy", &[0.0; 6], &[2, 3]);
+        assert!(
+            ClusterSource::open(&p, So2Mode::Auto)
+                .unwrap_err()
+                .to_string()
+                .contains("3-D")
+        );
+        let p = write("one.npy", &[0.0; 6], &[1, 3, 2]);
+        assert!(
+            ClusterSource::open(&p, So2Mode::Auto)
+                .unwrap_err()
+                .to_string()
+                .contains("at least 2")
+        );
+        let p = write("so2.npy", &[0.0; 12], &[2, 3, 2]);
+        assert!(ClusterSource::open(&p, So2Mode::Yes).is_err());
+    }
+}
