@@ -1,0 +1,7 @@
+//! `cargo xtask cartpole`.
+
+use anyhow::Result;
+
+pub fn run(_args: &crate::Flags) -> Result<()> {
+    anyhow::bail!("not yet")
+}
