@@ -52,6 +52,11 @@ pub struct ClusterOptions {
     pub threshold: Option<f64>,
     /// Memory cap for each distance matrix in bytes (default 4 GiB).
     pub max_matrix_bytes: u64,
+    /// Cap on the persistent homology's estimated peak memory in bytes (default: ripser-rs's, 16 GiB).
+    pub persistence_memory_cap_bytes: Option<u64>,
+    /// Edge collapse before the persistent homology (ripser-rs `collapse`; same barcode, often much faster on
+    /// trajectory data with many zero distances). Default `false`.
+    pub collapse: bool,
 }
 
 impl Default for ClusterOptions {
@@ -73,6 +78,8 @@ impl Default for ClusterOptions {
             max_dim: 1,
             threshold: None,
             max_matrix_bytes: traj_distance::DEFAULT_MAX_BYTES,
+            persistence_memory_cap_bytes: None,
+            collapse: false,
         }
     }
 }
@@ -294,7 +301,11 @@ pub fn cluster_trajectories_observed(
     });
     let mut rips = ripser_rs::RipsOptions::new()
         .max_dim(opts.max_dim)
-        .threads(opts.n_threads);
+        .threads(opts.n_threads)
+        .collapse(opts.collapse);
+    if let Some(cap) = opts.persistence_memory_cap_bytes {
+        rips = rips.memory_cap_bytes(cap);
+    }
     if let Some(th) = opts.threshold {
         rips = rips.threshold(th);
     }

@@ -93,6 +93,12 @@ pub struct ClusterArgs {
     /// Refuse inputs whose matrices would need more than this many GiB (default: the available memory).
     #[arg(long)]
     max_memory_gib: Option<f64>,
+    /// Stop the filtration at this distance (default: the enclosing radius; bars alive there are essential).
+    #[arg(long)]
+    threshold: Option<f64>,
+    /// Edge collapse before the persistent homology (same barcode, often faster).
+    #[arg(long)]
+    collapse: bool,
     /// Worker threads.
     #[arg(long, default_value_t = default_threads())]
     threads: usize,
@@ -166,6 +172,8 @@ fn options(args: &ClusterArgs) -> Result<ClusterOptions, MomError> {
         join_ends: args.join_ends.into(),
         join_tolerance: args.join_tolerance,
         n_threads: args.threads,
+        collapse: args.collapse,
+        threshold: args.threshold,
         ..ClusterOptions::default()
     })
 }
@@ -242,6 +250,7 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
         )));
     }
     opts.max_matrix_bytes = limit;
+    opts.persistence_memory_cap_bytes = Some(limit.saturating_sub(needed));
     let input = source.load()?;
     let read_s = t0.elapsed().as_secs_f64();
     let traj = Trajectories::new(&input.data, n, t, m)
@@ -375,6 +384,8 @@ fn clusters_json(
             "join_ends": format!("{:?}", opts.join_ends).to_lowercase(),
             "join_tolerance": opts.join_tolerance,
             "threads": opts.n_threads,
+            "collapse": opts.collapse,
+            "threshold": opts.threshold,
         }),
     );
     serde_json::to_string_pretty(&serde_json::Value::Object(obj))
