@@ -11,11 +11,13 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use memory_of_motion::MomError;
 
+mod cluster_cmd;
 mod generate_cmd;
 mod solve_cmd;
 mod train_cmd;
 mod warmstart_cmd;
 
+use cluster_cmd::{ClusterArgs, run_cluster};
 use generate_cmd::{GenerateArgs, run_generate};
 use solve_cmd::{SolveArgs, run_solve};
 use train_cmd::{TrainArgs, run_train};
@@ -42,6 +44,8 @@ enum Command {
     Train(TrainArgs),
     /// Predict an initial guess from a trained model (and optionally solve from it).
     Warmstart(WarmstartArgs),
+    /// Cluster trajectories by persistent homology (clusters.json and plots).
+    Cluster(ClusterArgs),
 }
 
 pub(crate) fn parse_list(what: &str, s: &str) -> Result<Vec<f64>, MomError> {
@@ -63,6 +67,7 @@ fn main() -> ExitCode {
         Command::Generate(args) => run_generate(args),
         Command::Train(args) => run_train(args),
         Command::Warmstart(args) => run_warmstart(args),
+        Command::Cluster(args) => run_cluster(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
