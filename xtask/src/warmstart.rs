@@ -565,16 +565,7 @@ fn plot_boxes(
     chart
         .configure_mesh()
         .x_labels(METHODS.len() * 2 + 1)
-        .x_label_formatter(&|x| {
-            let i = (*x - 0.5).round();
-            if (x - 0.5 - i).abs() < 1e-6 && i >= 0.0 {
-                METHODS
-                    .get(i as usize)
-                    .map_or(String::new(), |s| s.to_string())
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&method_label)
         .draw()?;
     for (j, v) in values.iter().enumerate() {
         if v.is_empty() {
@@ -610,6 +601,18 @@ fn plot_boxes(
     Ok(())
 }
 
+/// The method's name under the middle of its column (columns are `[j, j + 1)`), nothing elsewhere.
+fn method_label(x: &f64) -> String {
+    let i = (*x - 0.5).round();
+    if (x - 0.5 - i).abs() < 1e-6 && i >= 0.0 {
+        METHODS
+            .get(i as usize)
+            .map_or(String::new(), |s| s.to_string())
+    } else {
+        String::new()
+    }
+}
+
 fn plot_success(path: &Path, methods: &serde_json::Map<String, serde_json::Value>) -> Result<()> {
     let root = SVGBackend::new(path, (700, 420)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -622,16 +625,7 @@ fn plot_success(path: &Path, methods: &serde_json::Map<String, serde_json::Value
     chart
         .configure_mesh()
         .x_labels(METHODS.len() * 2 + 1)
-        .x_label_formatter(&|x| {
-            let i = (*x - 0.5).round();
-            if (x - 0.5 - i).abs() < 1e-6 && i >= 0.0 {
-                METHODS
-                    .get(i as usize)
-                    .map_or(String::new(), |s| s.to_string())
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&method_label)
         .draw()?;
     for (j, name) in METHODS.iter().enumerate() {
         let rate = methods[*name]["success_rate"].as_f64().unwrap_or(0.0);
