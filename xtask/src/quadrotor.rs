@@ -2,7 +2,8 @@
 //!
 //! Generates the dataset (RRT-Connect initial guesses, BoxFDDP), clusters it in 3-D (position), 6-D
 //! (position and attitude) and 12-D (all, velocities scaled by 1/5) with the filtration on a subset (every
-//! s-th trajectory so that about `--filtration-trajectories` remain, every 2nd knot) and labels for all
+//! s-th trajectory so that about `--filtration-trajectories` (default 100; `--full`: 212 as the authors) remain,
+//! every 2nd knot) and labels for all
 //! trajectories; writes `results/quadrotor/summary.json`, the dataset, and pictures: the maze with the
 //! trajectories coloured by class (three projections and a 3-D view) and the persistence diagrams.
 
@@ -40,7 +41,7 @@ impl Options {
     fn parse(args: &[String]) -> Result<Self> {
         let mut o = Self {
             starts: 2000,
-            filtration_trajectories: 200,
+            filtration_trajectories: 100,
             seed: 0,
             threads: std::thread::available_parallelism().map_or(1, usize::from),
             out: PathBuf::from("results/quadrotor"),
