@@ -13,53 +13,47 @@ fn vec_in(n: usize, lo: f64, hi: f64) -> impl Strategy<Value = DVector<f64>> {
     prop::collection::vec(lo..hi, n).prop_map(DVector::from_vec)
 }
 
+/// Dynamics, running cost and (optionally) terminal cost of the problem's first knot against central
+/// differences at `(x, u)`.
+fn check_problem(
+    p: &ocp_core::Problem,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+    terminal: bool,
+) -> Result<(), TestCaseError> {
+    let m = &p.running()[0];
+    let r = check_dynamics(m.dynamics.as_ref(), x, u, H).unwrap();
+    prop_assert!(r.max_error() < TOL, "{:?}", r);
+    let r = check_cost(m.cost.as_ref(), x, u, H).unwrap();
+    prop_assert!(r.max_error() < TOL, "{:?}", r);
+    if terminal {
+        let r = check_terminal(p.terminal().as_ref(), x, H).unwrap();
+        prop_assert!(r.max_error() < TOL, "{:?}", r);
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     #[test]
     fn paper_cartpole(x in vec_in(4, -4.0, 4.0), u in vec_in(1, -10.0, 10.0)) {
-        let p = paper_cartpole_problem(x.clone(), &CartpoleTask::default()).unwrap();
-        let m = &p.running()[0];
-        let r = check_dynamics(m.dynamics.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
-        let r = check_cost(m.cost.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
-        let r = check_terminal(p.terminal().as_ref(), &x, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
+        check_problem(&paper_cartpole_problem(x.clone(), &CartpoleTask::default()).unwrap(), &x, &u, true)?;
     }
 
     #[test]
     fn paper_quadrotor(x in vec_in(12, -2.0, 2.0), u in vec_in(4, 0.0, 5.0)) {
-        let p = paper_quadrotor_problem(x.clone(), &QuadrotorTask::default()).unwrap();
-        let m = &p.running()[0];
-        let r = check_dynamics(m.dynamics.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
-        let r = check_cost(m.cost.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
-        let r = check_terminal(p.terminal().as_ref(), &x, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
+        check_problem(&paper_quadrotor_problem(x.clone(), &QuadrotorTask::default()).unwrap(), &x, &u, true)?;
     }
 
     #[test]
     fn crocoddyl_cartpole(x in vec_in(4, -4.0, 4.0), u in vec_in(1, -10.0, 10.0)) {
-        let p = crocoddyl_cartpole_problem(x.clone(), 10).unwrap();
-        let m = &p.running()[0];
-        let r = check_dynamics(m.dynamics.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
-        let r = check_cost(m.cost.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
-        let r = check_terminal(p.terminal().as_ref(), &x, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
+        check_problem(&crocoddyl_cartpole_problem(x.clone(), 10).unwrap(), &x, &u, true)?;
     }
 
     #[test]
     fn pendulum(x in vec_in(2, -4.0, 4.0), u in vec_in(1, -5.0, 5.0)) {
-        let p = pendulum_swingup_problem(x.clone(), 10, 5.0).unwrap();
-        let m = &p.running()[0];
-        let r = check_dynamics(m.dynamics.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
-        let r = check_cost(m.cost.as_ref(), &x, &u, H).unwrap();
-        prop_assert!(r.max_error() < TOL, "{:?}", r);
+        check_problem(&pendulum_swingup_problem(x.clone(), 10, 5.0).unwrap(), &x, &u, true)?;
     }
 }
 

@@ -297,11 +297,12 @@ fn interrupted_generation_leaves_no_file_behind() {
 }
 
 #[test]
-fn generate_then_refuse_a_foreign_file() {
+fn generate_twice_gives_identical_bytes_and_npy_files() {
     let dir = std::env::temp_dir().join(format!("mom-gen-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("zero.momd");
-    let (code, _, err) = mom(&[
+    let (out_s, dir_s) = (out.to_str().unwrap(), dir.to_str().unwrap());
+    let args = [
         "generate",
         "cartpole",
         "--zero-start",
@@ -312,27 +313,14 @@ fn generate_then_refuse_a_foreign_file() {
         "--seed",
         "3",
         "--out",
-        out.to_str().unwrap(),
-        "--npy",
-        dir.to_str().unwrap(),
-    ]);
+        out_s,
+    ];
+    let (code, _, err) = mom(&[&args[..], &["--npy", dir_s]].concat());
     assert_eq!(code, 0, "{err}");
     assert!(out.exists() && dir.join("states.npy").exists() && dir.join("controls.npy").exists());
     let first = std::fs::read(&out).unwrap();
-    let (code, _, _) = mom(&[
-        "generate",
-        "cartpole",
-        "--zero-start",
-        "--starts",
-        "2",
-        "--per-start",
-        "1",
-        "--seed",
-        "3",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0);
+    let (code, _, err) = mom(&args);
+    assert_eq!(code, 0, "{err}");
     assert_eq!(std::fs::read(&out).unwrap(), first, "same seed, same bytes");
     std::fs::remove_dir_all(&dir).unwrap();
 }
