@@ -1,9 +1,14 @@
-//! `cargo xtask warmstart`: the warm-start benchmark on the quadrotor maze.
+//! `cargo xtask warmstart [--system quadrotor|cartpole]`: the warm-start benchmark.
 //!
 //! Trains the Mixture-of-Experts (one state and one control expert per topological class, and a gate) and the
 //! baselines (one MLP per output, KNN, cold start) on the maze dataset of `cargo xtask quadrotor` (generated
 //! here when missing), then solves test problems from fresh start states from each method's guess with
 //! BoxFDDP (at most 1000 iterations). Writes `results/warmstart/summary.json` and the plots.
+//!
+//! `--system cartpole` runs the same benchmark on the paper's cart-pole: the random-start set of
+//! `cargo xtask cartpole` (`results/cartpole/random_start.momd`, generated here when missing), labelled by the
+//! same clustering (SO(2) form, velocities x 1/5), tests from the same start box; a success there is the dataset's
+//! acceptance rule (converged, terminal cost below 0.1, |u| <= 10). Results go to `results/warmstart/cartpole/`.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,7 +16,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use boxfddp::{BoxFddp, Variant};
 use homology_cluster::{ClusterOptions, cluster_trajectories};
-use memory_of_motion::scenarios::QuadrotorMazeScenario;
+use memory_of_motion::scenarios::{CartpoleScenario, QuadrotorMazeScenario};
 use memory_of_motion::{
     Dataset, GenerationParams, Method, NoProgress, Scenario, WarmStartModel, WarmStartParams,
     dataset_file, generate,
@@ -38,11 +43,28 @@ const METHODS: [&str; 6] = [
     "moe-best-of-3",
 ];
 
-/// A success in the authors' sense: final cost below 100.
+/// A quadrotor success in the authors' sense: final cost below 100.
 const SUCCESS_COST: f64 = 100.0;
+
+/// The benchmarked system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum System {
+    Quadrotor,
+    Cartpole,
+}
+
+impl System {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Quadrotor => "quadrotor-maze",
+            Self::Cartpole => "paper-cartpole",
+        }
+    }
+}
 
 #[derive(Debug, Clone)]
 struct Options {
+    system: System,
     tests: usize,
     train_starts: usize,
     seed: u64,
@@ -55,6 +77,7 @@ struct Options {
 impl Options {
     fn parse(args: &[String]) -> Result<Self> {
         let mut o = Self {
+            system: System::Quadrotor,
             tests: 500,
             train_starts: 2000,
             seed: 0,
@@ -63,6 +86,7 @@ impl Options {
             labels: PathBuf::from("results/quadrotor/labels.json"),
             out: PathBuf::from("results/warmstart"),
         };
+        let (mut dataset, mut labels, mut out) = (None, None, None);
         let mut it = args.iter();
         while let Some(a) = it.next() {
             let mut value = |name: &str| {
@@ -72,25 +96,31 @@ impl Options {
             };
             match a.as_str() {
                 "--system" => {
-                    let s = value(a)?;
-                    if s != "quadrotor" {
-                        bail!(
-                            "--system {s}: only `quadrotor` is implemented (the cart-pole benchmark is not yet)"
-                        );
+                    o.system = match value(a)?.as_str() {
+                        "quadrotor" => System::Quadrotor,
+                        "cartpole" => System::Cartpole,
+                        s => bail!("--system {s}: expected quadrotor or cartpole"),
                     }
                 }
                 "--tests" => o.tests = value(a)?.parse().context("--tests")?,
                 "--train-starts" => o.train_starts = value(a)?.parse().context("--train-starts")?,
                 "--seed" => o.seed = value(a)?.parse().context("--seed")?,
                 "--threads" => o.threads = value(a)?.parse().context("--threads")?,
-                "--dataset" => o.dataset = PathBuf::from(value(a)?),
-                "--labels" => o.labels = PathBuf::from(value(a)?),
-                "--out" => o.out = PathBuf::from(value(a)?),
+                "--dataset" => dataset = Some(PathBuf::from(value(a)?)),
+                "--labels" => labels = Some(PathBuf::from(value(a)?)),
+                "--out" => out = Some(PathBuf::from(value(a)?)),
                 other => bail!(
-                    "unknown option `{other}` (options: --system quadrotor, --tests N, --train-starts N, --seed S, --threads T, --dataset FILE, --labels FILE, --out DIR)"
+                    "unknown option `{other}` (options: --system quadrotor|cartpole, --tests N, --train-starts N, --seed S, --threads T, --dataset FILE, --labels FILE, --out DIR)"
                 ),
             }
         }
+        if o.system == System::Cartpole {
+            o.dataset = PathBuf::from("results/cartpole/random_start.momd");
+            o.out = PathBuf::from("results/warmstart/cartpole");
+        }
+        o.dataset = dataset.unwrap_or(o.dataset);
+        o.labels = labels.unwrap_or(o.labels);
+        o.out = out.unwrap_or(o.out);
         if o.tests == 0 || o.threads == 0 || o.train_starts < 2 {
             bail!("--tests and --threads must be at least 1, --train-starts at least 2");
         }
@@ -126,7 +156,7 @@ struct Run {
 fn solve_from(
     solver: &mut BoxFddp,
     problem: &Problem,
-    scenario: &QuadrotorMazeScenario,
+    scenario: &dyn Scenario,
     xs: Vec<DVector<f64>>,
     us: Vec<DVector<f64>>,
 ) -> Result<Run> {
@@ -143,7 +173,11 @@ fn solve_from(
         iterations: s.iterations,
         cost: s.cost,
         seconds,
-        success: s.cost < SUCCESS_COST,
+        success: if scenario.system() == System::Quadrotor.name() {
+            s.cost < SUCCESS_COST
+        } else {
+            scenario.accept(problem, &s)
+        },
         strict: scenario.accept(problem, &s),
         initial_cost,
         trace: obs.trace,
@@ -155,7 +189,7 @@ fn run_method(
     model: &WarmStartModel,
     solver: &mut BoxFddp,
     problem: &Problem,
-    scenario: &QuadrotorMazeScenario,
+    scenario: &dyn Scenario,
     x0: &[f64],
 ) -> Result<Run> {
     if method == "moe-best-of-3" {
@@ -213,6 +247,9 @@ fn median(v: &[f64]) -> f64 {
 
 /// The dataset and its class labels: from `cargo xtask quadrotor`'s results, or made here.
 fn dataset_and_labels(o: &Options) -> Result<(Dataset, Vec<usize>)> {
+    if o.system == System::Cartpole {
+        return cartpole_dataset_and_labels(o);
+    }
     if o.dataset.exists() && o.labels.exists() {
         let ds = dataset_file::load(&o.dataset)?;
         let text = std::fs::read_to_string(&o.labels)
@@ -262,6 +299,40 @@ fn dataset_and_labels(o: &Options) -> Result<(Dataset, Vec<usize>)> {
     Ok((ds, r.labels))
 }
 
+/// The cart-pole random-start set and its labels from the same clustering as `cargo xtask cartpole`.
+fn cartpole_dataset_and_labels(o: &Options) -> Result<(Dataset, Vec<usize>)> {
+    let scenario = CartpoleScenario::random_starts();
+    let ds = if o.dataset.exists() {
+        let ds = dataset_file::load(&o.dataset)?;
+        if ds.system != System::Cartpole.name() {
+            bail!(
+                "{} holds a `{}` dataset, not a paper-cartpole one",
+                o.dataset.display(),
+                ds.system
+            );
+        }
+        eprintln!("using {} ({} solutions)", o.dataset.display(), ds.len());
+        ds
+    } else {
+        eprintln!("no cart-pole results found: generating 40 starts x 10 solutions...");
+        let params = GenerationParams {
+            n_starts: 40,
+            solutions_per_start: 10,
+            max_attempts_per_start: 100,
+            max_iter: 1000,
+            seed: o.seed.wrapping_add(1),
+            threads: o.threads,
+        };
+        generate(&scenario, &params, &NoProgress)?
+    };
+    let feats = crate::cartpole::so2_states(&ds);
+    let t = Trajectories::new(&feats, ds.len(), ds.knots(), 5)?;
+    let opts = crate::cartpole::options(ds.len(), 0.2, scenario.terminal_cost_max, o.threads);
+    let r = cluster_trajectories(&t, &opts)?;
+    eprintln!("{} solutions in {} classes", ds.len(), r.num_clusters);
+    Ok((ds, r.labels))
+}
+
 struct TrainLog;
 
 impl moe::TrainObserver for TrainLog {
@@ -282,8 +353,12 @@ pub fn run(args: &[String]) -> Result<()> {
     let o = Options::parse(args)?;
     std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
     let (ds, labels) = dataset_and_labels(&o)?;
-    let scenario = QuadrotorMazeScenario::default();
-    let hover = scenario.task.quadrotor.params.hover_thrust();
+    let maze = QuadrotorMazeScenario::default();
+    let cartpole = CartpoleScenario::random_starts();
+    let (scenario, cold): (&dyn Scenario, Vec<f64>) = match o.system {
+        System::Quadrotor => (&maze, vec![maze.task.quadrotor.params.hover_thrust(); 4]),
+        System::Cartpole => (&cartpole, vec![0.0]),
+    };
     eprintln!(
         "training the mixture of experts and the baselines on {} solutions...",
         ds.len()
@@ -292,7 +367,7 @@ pub fn run(args: &[String]) -> Result<()> {
     let model = WarmStartModel::train(
         &ds,
         &labels,
-        &[hover; 4],
+        &cold,
         &WarmStartParams::default().seeded(o.seed),
         &mut TrainLog,
     )?;
@@ -328,7 +403,7 @@ pub fn run(args: &[String]) -> Result<()> {
                     let problem = scenario.problem(x0)?;
                     let runs = METHODS
                         .iter()
-                        .map(|m| run_method(m, &model, solver, &problem, &scenario, x0))
+                        .map(|m| run_method(m, &model, solver, &problem, scenario, x0))
                         .collect::<Result<Vec<_>>>();
                     bar.inc(1);
                     runs
@@ -377,7 +452,7 @@ pub fn run(args: &[String]) -> Result<()> {
             mean_sd(&secs).0
         );
     }
-    plot_cost_vs_time(&o.out.join("cost_vs_time.svg"), &curves)?;
+    plot_cost_vs_time(&o.out.join("cost_vs_time.svg"), o.system.name(), &curves)?;
     plot_boxes(
         &o.out.join("iterations.svg"),
         "iterations (successful solves)",
@@ -399,25 +474,28 @@ pub fn run(args: &[String]) -> Result<()> {
         sizes[l] += 1;
     }
     let summary = json!({
-        "system": "quadrotor-maze",
+        "system": o.system.name(),
         "n_train": ds.len(),
         "train_cluster_sizes": sizes,
         "n_tests": o.tests,
         "seed": o.seed,
         "threads": o.threads,
         "max_iter": 1000,
-        "success_rule": "final cost < 100 (strict: also reaches the goal within 0.02 m, no collision, thrust <= 5.1 N)",
+        "success_rule": match o.system {
+            System::Quadrotor => "final cost < 100 (strict: also reaches the goal within 0.02 m, no collision, thrust <= 5.1 N)",
+            System::Cartpole => "converged, terminal cost < 0.1 and |u| <= 10 (the dataset's acceptance rule; strict: the same)",
+        },
         "parameters": {"moe": moe_params, "mlp": mlp_params},
         "training_seconds": training_seconds,
         "benchmark_seconds": benchmark_seconds,
         "methods": methods,
-        "paper": {
+        "paper": if o.system == System::Cartpole { serde_json::Value::Null } else { json!({
             "success_rate": {"cold": 0.024, "mlp": 0.172, "knn": 0.264, "moe": 0.998},
             "iterations_mean": {"cold": 36.3, "mlp": 37.6, "knn": 41.3, "moe": 31.1},
             "iterations_sd": {"cold": 14.7, "mlp": 42.7, "knn": 61.9, "moe": 7.9},
             "seconds_mean": {"cold": 0.14, "mlp": 0.14, "knn": 0.15, "moe": 0.12},
             "parameters": {"moe": 252472, "mlp": 245596}
-        }
+        })}
     });
     let path = o.out.join("summary.json");
     memory_of_motion::dataset_file::write_atomic(
@@ -440,7 +518,7 @@ const COLORS: [RGBColor; 6] = [
 type Curves<'a> = [(&'a str, Vec<(f64, Vec<(f64, f64)>)>)];
 
 /// Mean and standard deviation of log10(cost) against wall-clock time, per method.
-fn plot_cost_vs_time(path: &Path, curves: &Curves<'_>) -> Result<()> {
+fn plot_cost_vs_time(path: &Path, system: &str, curves: &Curves<'_>) -> Result<()> {
     // Up to the time by which 95 % of the solves have ended.
     let mut ends: Vec<f64> = curves
         .iter()
@@ -457,7 +535,7 @@ fn plot_cost_vs_time(path: &Path, curves: &Curves<'_>) -> Result<()> {
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            "quadrotor maze: cost against time (mean +- sd of log10 cost)",
+            format!("{system}: cost against time (mean +- sd of log10 cost)"),
             ("sans-serif", 18),
         )
         .margin(10)
