@@ -172,6 +172,18 @@ impl Maze {
         out: &mut Vec<ObstacleContact>,
     ) {
         out.clear();
+        self.visit_contacts(position, angles, prediction, |c| out.push(c));
+    }
+
+    /// Calls `visit` with every contact closer than `prediction` (no allocation; what [`Maze::contacts`]
+    /// collects).
+    pub fn visit_contacts(
+        &self,
+        position: [f64; 3],
+        angles: [f64; 3],
+        prediction: f64,
+        mut visit: impl FnMut(ObstacleContact),
+    ) {
         let pose = Self::body_pose(position, angles);
         let identity = Pose::IDENTITY;
         let (r_mat, dr) = rotation_and_derivatives(angles[0], angles[1], angles[2]);
@@ -272,7 +284,7 @@ impl Maze {
                 let v: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dra[i][j] * q[j]).sum());
                 gradient[3 + ax] = -(n[0] * v[0] + n[1] * v[1] + n[2] * v[2]);
             }
-            out.push(ObstacleContact {
+            visit(ObstacleContact {
                 obstacle: k,
                 distance,
                 gradient,
@@ -283,12 +295,11 @@ impl Maze {
     /// Smallest signed distance between the body and any obstacle (`f64::INFINITY` without obstacles
     /// within `horizon` metres).
     pub fn clearance(&self, position: [f64; 3], angles: [f64; 3], horizon: f64) -> f64 {
-        let mut contacts = Vec::with_capacity(self.obstacles.len());
-        self.contacts(position, angles, horizon, &mut contacts);
-        contacts
-            .iter()
-            .map(|c| c.distance)
-            .fold(f64::INFINITY, f64::min)
+        let mut nearest = f64::INFINITY;
+        self.visit_contacts(position, angles, horizon, |c| {
+            nearest = nearest.min(c.distance)
+        });
+        nearest
     }
 
     /// Whether the body at this pose touches or penetrates an obstacle.
@@ -334,24 +345,19 @@ impl Maze {
 
     /// The penalty `phi` and its gradient with respect to `(x, y, z, phi, theta, psi)` of a 12-D state.
     pub fn penalty(&self, x: &[f64], gradient: Option<&mut [f64; 6]>) -> f64 {
-        let mut contacts = Vec::with_capacity(self.obstacles.len());
-        self.contacts(
-            [x[0], x[1], x[2]],
-            [x[3], x[4], x[5]],
-            self.margin,
-            &mut contacts,
-        );
         let m = self.margin;
         let mut phi = 0.0;
         let mut grad = [0.0; 6];
-        for c in contacts.iter().filter(|c| c.distance < m) {
-            let e = 1.0 - c.distance / m;
-            phi += e * e;
-            let dphi_dd = -2.0 * e / m;
-            for (g, &dd) in grad.iter_mut().zip(&c.gradient) {
-                *g += dphi_dd * dd;
+        self.visit_contacts([x[0], x[1], x[2]], [x[3], x[4], x[5]], m, |c| {
+            if c.distance < m {
+                let e = 1.0 - c.distance / m;
+                phi += e * e;
+                let dphi_dd = -2.0 * e / m;
+                for (g, &dd) in grad.iter_mut().zip(&c.gradient) {
+                    *g += dphi_dd * dd;
+                }
             }
-        }
+        });
         if let Some(out) = gradient {
             *out = grad;
         }
