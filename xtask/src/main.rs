@@ -81,6 +81,25 @@ impl Flags {
         }
     }
 
+    /// Refuses options outside `known` (names without the leading `--`), listing the known ones.
+    pub fn allow_only(&self, known: &[&str]) -> Result<()> {
+        if let Some(bad) = self.values.keys().find(|k| !known.contains(&k.as_str())) {
+            let list: Vec<String> = known.iter().map(|k| format!("--{k}")).collect();
+            bail!("unknown option `--{bad}` (options: {})", list.join(", "));
+        }
+        Ok(())
+    }
+
+    /// `--name PATH`, or `None`.
+    pub fn path(&self, name: &str) -> Result<Option<PathBuf>> {
+        Ok(self.parsed::<String>(name)?.map(PathBuf::from))
+    }
+
+    /// `--name N` as an unsigned 64-bit integer, or `default`.
+    pub fn u64_or(&self, name: &str, default: u64) -> Result<u64> {
+        Ok(self.parsed(name)?.unwrap_or(default))
+    }
+
     /// `--name N`, or `default`.
     pub fn usize_or(&self, name: &str, default: usize) -> Result<usize> {
         Ok(self.parsed(name)?.unwrap_or(default))
@@ -167,8 +186,8 @@ fn main() -> ExitCode {
         Some("toy") => toy::run(&flags),
         Some("cartpole") => cartpole::run(&flags),
         Some("scalability") => scalability::run(&flags),
-        Some("quadrotor") => quadrotor::run(args.get(1..).unwrap_or(&[])),
-        Some("warmstart") => warmstart::run(args.get(1..).unwrap_or(&[])),
+        Some("quadrotor") => quadrotor::run(&flags),
+        Some("warmstart") => warmstart::run(&flags),
         Some(other) => {
             eprintln!("error: unknown experiment `{other}` (try `cargo xtask help`)");
             return ExitCode::from(2);

@@ -10,7 +10,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
+
+use crate::Flags;
 use homology_cluster::{
     ClusterOptions, ClusterReport, cluster_trajectories, plot_persistence_diagram,
 };
@@ -38,41 +40,26 @@ pub struct Options {
 }
 
 impl Options {
-    fn parse(args: &[String]) -> Result<Self> {
-        let mut o = Self {
-            starts: 2000,
-            filtration_trajectories: 100,
-            seed: 0,
-            threads: std::thread::available_parallelism().map_or(1, usize::from),
-            out: PathBuf::from("results/quadrotor"),
-            dataset: None,
+    fn parse(flags: &Flags) -> Result<Self> {
+        flags.allow_only(&[
+            "full",
+            "starts",
+            "filtration-trajectories",
+            "seed",
+            "threads",
+            "out",
+            "dataset",
+        ])?;
+        let full = flags.flag("full");
+        let o = Self {
+            starts: flags.usize_or("starts", if full { 10_000 } else { 2000 })?,
+            filtration_trajectories: flags
+                .usize_or("filtration-trajectories", if full { 212 } else { 100 })?,
+            seed: flags.u64_or("seed", 0)?,
+            threads: flags.threads()?,
+            out: flags.out_dir("quadrotor")?,
+            dataset: flags.path("dataset")?,
         };
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            let mut value = |name: &str| {
-                it.next()
-                    .with_context(|| format!("{name} needs a value"))
-                    .cloned()
-            };
-            match a.as_str() {
-                "--full" => {
-                    o.starts = 10_000;
-                    o.filtration_trajectories = 212;
-                }
-                "--starts" => o.starts = value(a)?.parse().context("--starts")?,
-                "--filtration-trajectories" => {
-                    o.filtration_trajectories =
-                        value(a)?.parse().context("--filtration-trajectories")?
-                }
-                "--seed" => o.seed = value(a)?.parse().context("--seed")?,
-                "--threads" => o.threads = value(a)?.parse().context("--threads")?,
-                "--out" => o.out = PathBuf::from(value(a)?),
-                "--dataset" => o.dataset = Some(PathBuf::from(value(a)?)),
-                other => bail!(
-                    "unknown option `{other}` (options: --full, --starts N, --filtration-trajectories N, --seed S, --threads T, --out DIR, --dataset FILE)"
-                ),
-            }
-        }
         if o.starts < 2 || o.filtration_trajectories < 2 || o.threads == 0 {
             bail!(
                 "--starts and --filtration-trajectories must be at least 2, --threads at least 1"
@@ -98,9 +85,8 @@ impl Progress for Bar {
 ///
 /// # Errors
 /// Bad options, generation, clustering or I/O failures.
-pub fn run(args: &[String]) -> Result<()> {
-    let o = Options::parse(args)?;
-    std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
+pub fn run(flags: &Flags) -> Result<()> {
+    let o = Options::parse(flags)?;
     let scenario = QuadrotorMazeScenario::default();
     let params = GenerationParams {
         n_starts: o.starts,

@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+
+use crate::Flags;
 use boxfddp::{BoxFddp, Variant};
 use homology_cluster::{ClusterOptions, cluster_trajectories};
 use memory_of_motion::scenarios::{CartpoleScenario, QuadrotorMazeScenario};
@@ -75,52 +77,42 @@ struct Options {
 }
 
 impl Options {
-    fn parse(args: &[String]) -> Result<Self> {
-        let mut o = Self {
-            system: System::Quadrotor,
-            tests: 500,
-            train_starts: 2000,
-            seed: 0,
-            threads: std::thread::available_parallelism().map_or(1, usize::from),
-            dataset: PathBuf::from("results/quadrotor/maze.momd"),
-            labels: PathBuf::from("results/quadrotor/labels.json"),
-            out: PathBuf::from("results/warmstart"),
+    fn parse(flags: &Flags) -> Result<Self> {
+        flags.allow_only(&[
+            "system",
+            "tests",
+            "train-starts",
+            "seed",
+            "threads",
+            "dataset",
+            "labels",
+            "out",
+        ])?;
+        let system = match flags.path("system")?.as_deref().and_then(|p| p.to_str()) {
+            None | Some("quadrotor") => System::Quadrotor,
+            Some("cartpole") => System::Cartpole,
+            Some(s) => bail!("--system {s}: expected quadrotor or cartpole"),
         };
-        let (mut dataset, mut labels, mut out) = (None, None, None);
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            let mut value = |name: &str| {
-                it.next()
-                    .with_context(|| format!("{name} needs a value"))
-                    .cloned()
-            };
-            match a.as_str() {
-                "--system" => {
-                    o.system = match value(a)?.as_str() {
-                        "quadrotor" => System::Quadrotor,
-                        "cartpole" => System::Cartpole,
-                        s => bail!("--system {s}: expected quadrotor or cartpole"),
-                    }
-                }
-                "--tests" => o.tests = value(a)?.parse().context("--tests")?,
-                "--train-starts" => o.train_starts = value(a)?.parse().context("--train-starts")?,
-                "--seed" => o.seed = value(a)?.parse().context("--seed")?,
-                "--threads" => o.threads = value(a)?.parse().context("--threads")?,
-                "--dataset" => dataset = Some(PathBuf::from(value(a)?)),
-                "--labels" => labels = Some(PathBuf::from(value(a)?)),
-                "--out" => out = Some(PathBuf::from(value(a)?)),
-                other => bail!(
-                    "unknown option `{other}` (options: --system quadrotor|cartpole, --tests N, --train-starts N, --seed S, --threads T, --dataset FILE, --labels FILE, --out DIR)"
-                ),
-            }
-        }
-        if o.system == System::Cartpole {
-            o.dataset = PathBuf::from("results/cartpole/random_start.momd");
-            o.out = PathBuf::from("results/warmstart/cartpole");
-        }
-        o.dataset = dataset.unwrap_or(o.dataset);
-        o.labels = labels.unwrap_or(o.labels);
-        o.out = out.unwrap_or(o.out);
+        let root = crate::workspace_root().join("results");
+        let (dataset, out) = match system {
+            System::Quadrotor => (root.join("quadrotor/maze.momd"), "warmstart"),
+            System::Cartpole => (
+                root.join("cartpole/random_start.momd"),
+                "warmstart/cartpole",
+            ),
+        };
+        let o = Self {
+            system,
+            tests: flags.usize_or("tests", 500)?,
+            train_starts: flags.usize_or("train-starts", 2000)?,
+            seed: flags.u64_or("seed", 0)?,
+            threads: flags.threads()?,
+            dataset: flags.path("dataset")?.unwrap_or(dataset),
+            labels: flags
+                .path("labels")?
+                .unwrap_or_else(|| root.join("quadrotor/labels.json")),
+            out: flags.out_dir(out)?,
+        };
         if o.tests == 0 || o.threads == 0 || o.train_starts < 2 {
             bail!("--tests and --threads must be at least 1, --train-starts at least 2");
         }
@@ -349,9 +341,8 @@ impl moe::TrainObserver for TrainLog {
 ///
 /// # Errors
 /// Bad options, training, solving or I/O failures.
-pub fn run(args: &[String]) -> Result<()> {
-    let o = Options::parse(args)?;
-    std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
+pub fn run(flags: &Flags) -> Result<()> {
+    let o = Options::parse(flags)?;
     let (ds, labels) = dataset_and_labels(&o)?;
     let maze = QuadrotorMazeScenario::default();
     let cartpole = CartpoleScenario::random_starts();
