@@ -48,6 +48,12 @@ const METHODS: [&str; 6] = [
 /// A quadrotor success in the authors' sense: final cost below 100.
 const SUCCESS_COST: f64 = 100.0;
 
+/// A solve "finds the best mode" when its final cost is within 1 % of the lowest any method reached.
+const BEST_MODE_TOLERANCE: f64 = 1.01;
+
+/// Iteration budgets of the success-within-budget profile.
+const BUDGETS: [usize; 8] = [10, 20, 30, 50, 100, 200, 500, 1000];
+
 /// The benchmarked system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum System {
@@ -406,6 +412,11 @@ pub fn run(flags: &Flags) -> Result<()> {
     let runs: Vec<Vec<Run>> = results.into_iter().collect::<Result<_>>()?;
     let benchmark_seconds = t.elapsed().as_secs_f64();
 
+    // The lowest final cost any method reached from each start: the best known local minimum.
+    let best_known: Vec<f64> = runs
+        .iter()
+        .map(|r| r.iter().map(|m| m.cost).fold(f64::INFINITY, f64::min))
+        .collect();
     let mut methods = serde_json::Map::new();
     let mut curves = Vec::new();
     for (j, name) in METHODS.iter().enumerate() {
@@ -426,6 +437,12 @@ pub fn run(flags: &Flags) -> Result<()> {
                 "seconds_mean": mean_sd(&secs).0, "seconds_sd": mean_sd(&secs).1, "seconds_median": median(&secs),
                 "final_cost_mean": mean_sd(&cost).0, "final_cost_sd": mean_sd(&cost).1, "final_cost_median": median(&cost),
                 "initial_cost_median": median(&init),
+                "best_mode_rate": runs.iter().zip(&best_known)
+                    .filter(|(r, b)| r[j].cost <= BEST_MODE_TOLERANCE * **b).count() as f64 / n,
+                "success_within_budget": BUDGETS.iter().map(|&k| {
+                    let c = all.iter().filter(|r| r.success && r.iterations <= k).count();
+                    json!({"iterations": k, "rate": c as f64 / n})
+                }).collect::<Vec<_>>(),
             }),
         );
         curves.push((
@@ -459,12 +476,53 @@ pub fn run(flags: &Flags) -> Result<()> {
         true,
     )?;
     plot_success(&o.out.join("success.svg"), &methods)?;
+    plot_budget(&o.out.join("success_vs_budget.svg"), &runs)?;
+
+    // Starts that no method solves: their best known cost shows whether the threshold or the guesses fail.
+    let unsolved: Vec<usize> = (0..runs.len())
+        .filter(|&i| runs[i].iter().all(|r| !r.success))
+        .collect();
+    let failures_shared = json!({
+        "unsolved_by_every_method": unsolved.len(),
+        "their_best_known_cost": unsolved.iter().map(|&i| best_known[i]).collect::<Vec<_>>(),
+        "failures_per_method": METHODS.iter().enumerate().map(|(j, name)| {
+            let own = runs.iter().filter(|r| !r[j].success).count();
+            ((*name).to_string(), json!(own))
+        }).collect::<serde_json::Map<_, _>>(),
+    });
+    eprintln!(
+        "  {} starts are solved by no method (best known costs {:?})",
+        unsolved.len(),
+        unsolved
+            .iter()
+            .map(|&i| (best_known[i] * 10.0).round() / 10.0)
+            .collect::<Vec<_>>()
+    );
+    let per_start = json!({
+        "format": "mom-warmstart-runs",
+        "version": 1,
+        "methods": METHODS,
+        "starts": starts.iter().zip(&runs).map(|(x0, r)| json!({
+            "x0": x0,
+            "runs": r.iter().map(|m| json!({
+                "success": m.success, "strict": m.strict, "converged": m.converged,
+                "iterations": m.iterations, "cost": m.cost, "seconds": m.seconds,
+                "initial_cost": m.initial_cost,
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    });
+    memory_of_motion::dataset_file::write_atomic(
+        &o.out.join("runs.json"),
+        serde_json::to_string(&per_start)?.as_bytes(),
+    )?;
 
     let mut sizes = vec![0usize; labels.iter().max().map_or(0, |m| m + 1)];
     for &l in &labels {
         sizes[l] += 1;
     }
     let summary = json!({
+        "format": "mom-warmstart-summary",
+        "version": 1,
         "system": o.system.name(),
         "n_train": ds.len(),
         "train_cluster_sizes": sizes,
@@ -480,6 +538,8 @@ pub fn run(flags: &Flags) -> Result<()> {
         "training_seconds": training_seconds,
         "benchmark_seconds": benchmark_seconds,
         "methods": methods,
+        "best_mode_rule": format!("final cost <= {BEST_MODE_TOLERANCE} x the lowest final cost of any method from that start"),
+        "failures": failures_shared,
         "paper": if o.system == System::Cartpole { serde_json::Value::Null } else { json!({
             "success_rate": {"cold": 0.024, "mlp": 0.172, "knn": 0.264, "moe": 0.998},
             "iterations_mean": {"cold": 36.3, "mlp": 37.6, "knn": 41.3, "moe": 31.1},
@@ -704,6 +764,62 @@ fn plot_success(path: &Path, methods: &serde_json::Map<String, serde_json::Value
             color.filled(),
         )))?;
     }
+    root.present()?;
+    Ok(())
+}
+
+/// Success rate (cost rule, converged or not) within an iteration budget, per method: how the guesses fare
+/// when the solver may run only `k` iterations.
+fn plot_budget(path: &Path, runs: &[Vec<Run>]) -> Result<()> {
+    let n = runs.len().max(1) as f64;
+    let max_k = runs
+        .iter()
+        .flatten()
+        .map(|r| r.iterations)
+        .max()
+        .unwrap_or(1)
+        .max(2);
+    let root = SVGBackend::new(path, (700, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("success within an iteration budget", ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d((1.0..max_k as f64).log_scale(), 0.0..1.0)?;
+    chart
+        .configure_mesh()
+        .x_desc("iteration budget")
+        .y_desc("fraction of test starts")
+        .draw()?;
+    for (j, name) in METHODS.iter().enumerate() {
+        let mut its: Vec<usize> = runs
+            .iter()
+            .map(|r| &r[j])
+            .filter(|r| r.success)
+            .map(|r| r.iterations.max(1))
+            .collect();
+        its.sort_unstable();
+        let mut pts = vec![(1.0, 0.0)];
+        for (c, &k) in its.iter().enumerate() {
+            pts.push((k as f64, c as f64 / n));
+            pts.push((k as f64, (c + 1) as f64 / n));
+        }
+        pts.push((max_k as f64, its.len() as f64 / n));
+        let color = COLORS[j % COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
+            .label(*name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 15, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
     root.present()?;
     Ok(())
 }
