@@ -112,13 +112,19 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
     macro_rules! body {
         ($chart:expr) => {{
             let mut chart = $chart;
-            chart
-                .configure_mesh()
-                .x_desc(p.x_desc.as_str())
+            let tick = |v: &f64| if p.log { log_tick(*v) } else { format!("{v:?}") };
+            let mut mesh = chart.configure_mesh();
+            mesh.x_desc(p.x_desc.as_str())
                 .y_desc(p.y_desc.as_str())
                 .label_style((FAMILY, 12))
-                .draw()
-                .map_err(e)?;
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick);
+            if p.log {
+                // Log axes get a key at every 1..9 x 10^k: keep the labels at 1, 2 and 5 and drop the
+                // light lines, which would otherwise fill the decades.
+                mesh.light_line_style(TRANSPARENT);
+            }
+            mesh.draw().map_err(e)?;
             for band in &p.bands {
                 let mut poly: Vec<(f64, f64)> = band.points.iter().map(|q| (q.0, q.2)).collect();
                 poly.extend(band.points.iter().rev().map(|q| (q.0, q.1)));
@@ -165,6 +171,27 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         body!(b.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?);
     }
     Ok(())
+}
+
+/// A log-axis tick label: only at 1, 2 and 5 times a power of ten (empty elsewhere).
+fn log_tick(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return String::new();
+    }
+    let exp = v.log10().floor();
+    let mantissa = v / 10f64.powf(exp);
+    let nearest = mantissa.round();
+    if (mantissa - nearest).abs() > 1e-6 * mantissa || ![1.0, 2.0, 5.0].contains(&nearest) {
+        return String::new();
+    }
+    let value = nearest * 10f64.powf(exp);
+    if (1e-3..1e5).contains(&value) {
+        // Up to 3 decimals, without trailing zeros.
+        let text = format!("{value:.3}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{value:e}")
+    }
 }
 
 fn draw_grid<DB: DrawingBackend>(
