@@ -34,6 +34,11 @@ impl BinomialTable {
         Ok(Self { table, n, k_max })
     }
 
+    /// Heap bytes of the table.
+    pub(crate) fn heap_bytes(&self) -> u64 {
+        (self.table.capacity() * std::mem::size_of::<u64>()) as u64
+    }
+
     /// `C(v, k)`; zero when `k > v`.
     #[inline]
     pub(crate) fn get(&self, v: usize, k: usize) -> u64 {

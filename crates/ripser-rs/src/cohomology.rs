@@ -16,6 +16,10 @@ use crate::adjacency_bits::{AdjacencyBits, MAX_BITS_VERTICES};
 use crate::barcodes::{Cocycle, CocycleEntry, Interval};
 use crate::binomial::BinomialTable;
 use crate::complex::{Complex, IndexCursor};
+use crate::error::RipserError;
+use crate::memory_meter::{
+    Claim, MemoryMeter, OverCap, grown_capacity, map_bytes, map_bytes_after_insert, vec_bytes,
+};
 use crate::pivot_map::{PivotMap, pack_pivot, pivot_map_with_capacity, unpack_pivot};
 use crate::union_find::UnionFind;
 use crate::value::Value;
@@ -28,6 +32,8 @@ pub(crate) struct Params<V> {
     pub modulus: u32,
     pub cocycles: bool,
     pub threads: usize,
+    /// Number of edges of length `<= threshold` (capacity of the edge list).
+    pub n_edges: usize,
 }
 
 /// Output of the engine, in Ripser's reporting order.
@@ -77,11 +83,29 @@ struct VEntry {
 struct ColumnStore {
     ranges: PivotMap,
     entries: Vec<VEntry>,
+    ranges_claim: Claim,
+    entries_claim: Claim,
 }
 
 impl ColumnStore {
-    fn push_column(&mut self, j: usize, v: &[VEntry]) {
+    /// Stores column `j` (nothing if empty); refuses if the meter's cap would be exceeded.
+    fn push_column(&mut self, j: usize, v: &[VEntry], meter: &MemoryMeter) -> Result<(), OverCap> {
         if !v.is_empty() {
+            let need = self.entries.len() + v.len();
+            if need > self.entries.capacity() {
+                let cap = grown_capacity(self.entries.capacity(), need);
+                self.entries_claim
+                    .at_least(meter, vec_bytes::<VEntry>(cap))?;
+            }
+            let slots = if v.len() >= (1 << 24) - 1 { 2 } else { 1 };
+            if self.ranges.len() + slots > self.ranges.capacity() {
+                let bytes = map_bytes_after_insert(
+                    self.ranges.len() + slots - 1,
+                    self.ranges.capacity(),
+                    16,
+                );
+                self.ranges_claim.at_least(meter, bytes)?;
+            }
             let start = self.entries.len() as u64;
             self.entries.extend_from_slice(v);
             self.ranges
@@ -91,6 +115,12 @@ impl ColumnStore {
                 self.ranges.insert(u64::MAX - j as u64, v.len() as u64);
             }
         }
+        Ok(())
+    }
+    /// Releases the claims (the store is about to be dropped).
+    fn release(&mut self, meter: &MemoryMeter) {
+        self.ranges_claim.release(meter);
+        self.entries_claim.release(meter);
     }
     fn column(&self, j: usize) -> &[VEntry] {
         match self.ranges.get(&(j as u64)) {
@@ -110,24 +140,93 @@ impl ColumnStore {
     }
 }
 
-/// Per-thread scratch space.
-struct Workspace {
+/// Per-thread scratch space. Its heaps and buffers claim their capacity from the meter before
+/// they grow and give it back when the workspace is dropped.
+struct Workspace<'m> {
     cob: BinaryHeap<HeapItem>,
     red: BinaryHeap<HeapItem>,
     buf: Vec<HeapItem>,
     verts: Vec<usize>,
     v_out: Vec<VEntry>,
+    meter: &'m MemoryMeter,
+    cob_claim: Claim,
+    red_claim: Claim,
+    buf_claim: Claim,
+    v_out_claim: Claim,
 }
 
-impl Workspace {
-    fn new() -> Self {
+impl<'m> Workspace<'m> {
+    fn new(meter: &'m MemoryMeter) -> Self {
         Self {
             cob: BinaryHeap::new(),
             red: BinaryHeap::new(),
             buf: Vec::new(),
             verts: Vec::new(),
             v_out: Vec::new(),
+            meter,
+            cob_claim: Claim::default(),
+            red_claim: Claim::default(),
+            buf_claim: Claim::default(),
+            v_out_claim: Claim::default(),
         }
+    }
+
+    /// Makes room for `k` more entries in the working coboundary.
+    #[inline]
+    fn reserve_cob(&mut self, k: usize) -> Result<(), OverCap> {
+        let need = self.cob.len() + k;
+        if need > self.cob.capacity() {
+            let cap = grown_capacity(self.cob.capacity(), need);
+            self.cob_claim
+                .at_least(self.meter, vec_bytes::<HeapItem>(cap))?;
+            self.cob.reserve(k);
+        }
+        Ok(())
+    }
+
+    /// Makes room for `k` more entries in the working reduction column.
+    #[inline]
+    fn reserve_red(&mut self, k: usize) -> Result<(), OverCap> {
+        let need = self.red.len() + k;
+        if need > self.red.capacity() {
+            let cap = grown_capacity(self.red.capacity(), need);
+            self.red_claim
+                .at_least(self.meter, vec_bytes::<HeapItem>(cap))?;
+            self.red.reserve(k);
+        }
+        Ok(())
+    }
+
+    /// Makes room for the (at most `n`) cofacets of one simplex in the buffer.
+    #[inline]
+    fn reserve_buf(&mut self, n: usize) -> Result<(), OverCap> {
+        if n > self.buf.capacity() {
+            self.buf_claim
+                .at_least(self.meter, vec_bytes::<HeapItem>(n))?;
+            self.buf.reserve_exact(n - self.buf.len());
+        }
+        Ok(())
+    }
+
+    /// Makes room for `k` entries in the output reduction column (cleared before).
+    #[inline]
+    fn reserve_v_out(&mut self, k: usize) -> Result<(), OverCap> {
+        if k > self.v_out.capacity() {
+            let cap = grown_capacity(self.v_out.capacity(), k);
+            self.v_out_claim
+                .at_least(self.meter, vec_bytes::<VEntry>(cap))?;
+            self.v_out.reserve(k);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Workspace<'_> {
+    fn drop(&mut self) {
+        self.cob_claim.release(self.meter);
+        self.red_claim.release(self.meter);
+        self.buf_claim.release(self.meter);
+        self.v_out_claim.release(self.meter);
     }
 }
 
@@ -143,7 +242,7 @@ enum Outcome {
 /// Result of the parallel first pass over one column (reduced against the pivots known at the
 /// start of the block).
 struct FirstPass {
-    outcome: Outcome,
+    outcome: Result<Outcome, OverCap>,
     v: Vec<VEntry>,
 }
 
@@ -198,7 +297,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         idx: u64,
         coef: u32,
         dim: usize,
-    ) {
+    ) -> Result<(), OverCap> {
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
         let neg = self.neg(coef);
         let buf = &mut ws.buf;
@@ -219,7 +318,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 true
             },
         );
+        ws.reserve_cob(ws.buf.len())?;
         merge_into_heap(&mut ws.cob, &mut ws.buf);
+        Ok(())
     }
 
     /// Initialises the working coboundary of column `(key, idx)`. Returns `Err(pivot)` for an
@@ -232,10 +333,12 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         dim: usize,
         map: &PivotMap,
         adj: Option<&AdjacencyBits>,
-    ) -> Result<Option<HeapItem>, HeapItem> {
+    ) -> Result<Result<Option<HeapItem>, HeapItem>, OverCap> {
         ws.cob.clear();
         ws.red.clear();
         ws.buf.clear();
+        // A simplex has at most n cofacets: the buffer never grows past this.
+        ws.reserve_buf(self.n)?;
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
         let mut check_emergent = true;
         if let Some(adj) = adj {
@@ -261,11 +364,11 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 cur.advance(verts, j, self.binom);
                 let ci = cur.index(j, dim, self.binom);
                 if !map.contains_key(&ci) {
-                    return Err(HeapItem {
+                    return Ok(Err(HeapItem {
                         key,
                         idx: ci,
                         coef: if cur.t % 2 == 1 { self.p - 1 } else { 1 },
-                    });
+                    }));
                 }
             }
             check_emergent = false;
@@ -298,10 +401,11 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             },
         );
         if let Some(e) = emergent {
-            return Err(e);
+            return Ok(Err(e));
         }
+        ws.reserve_cob(ws.buf.len())?;
         merge_into_heap(&mut ws.cob, &mut ws.buf);
-        Ok(self.get_pivot(&mut ws.cob))
+        Ok(Ok(self.get_pivot(&mut ws.cob)))
     }
 
     /// Adds columns from `map` until the pivot is not in `map` (or the column is zero).
@@ -313,38 +417,41 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         map: &PivotMap,
         store: &ColumnStore,
         mut pivot: Option<HeapItem>,
-    ) -> Option<HeapItem> {
+    ) -> Result<Option<HeapItem>, OverCap> {
         while let Some(pv) = pivot {
             let Some(&packed) = map.get(&pv.idx) else {
-                return Some(pv);
+                return Ok(Some(pv));
             };
             let (k, ck) = unpack_pivot(packed);
             let factor = self
                 .neg(((pv.coef as u64 * self.inverse[ck as usize] as u64) % self.p as u64) as u32);
             let (kk, ki) = cols[k];
+            let stored = store.column(k);
+            ws.reserve_red(stored.len() + 1)?;
             ws.red.push(HeapItem {
                 key: kk,
                 idx: ki,
                 coef: factor,
             });
-            self.add_simplex_coboundary(ws, kk, ki, factor, dim);
-            for e in store.column(k) {
+            self.add_simplex_coboundary(ws, kk, ki, factor, dim)?;
+            for e in stored {
                 let c = ((e.coef as u64 * factor as u64) % self.p as u64) as u32;
                 ws.red.push(HeapItem {
                     key: e.key,
                     idx: e.idx,
                     coef: c,
                 });
-                self.add_simplex_coboundary(ws, e.key, e.idx, c, dim);
+                self.add_simplex_coboundary(ws, e.key, e.idx, c, dim)?;
             }
             pivot = self.get_pivot(&mut ws.cob);
         }
-        None
+        Ok(None)
     }
 
     /// Drains the working reduction column into `ws.v_out` (combined, nonzero entries).
-    fn drain_reduction(&self, ws: &mut Workspace) {
+    fn drain_reduction(&self, ws: &mut Workspace) -> Result<(), OverCap> {
         ws.v_out.clear();
+        ws.reserve_v_out(ws.red.len())?;
         while let Some(e) = self.pop_pivot(&mut ws.red) {
             ws.v_out.push(VEntry {
                 key: e.key,
@@ -352,6 +459,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 coef: e.coef,
             });
         }
+        Ok(())
     }
 
     /// Fully reduces column `j` against `map`; the reduction column is left in `ws.v_out`.
@@ -365,75 +473,110 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         map: &PivotMap,
         store: &ColumnStore,
         adj: Option<&AdjacencyBits>,
-    ) -> Outcome {
+    ) -> Result<Outcome, OverCap> {
         let (key, idx) = cols[j];
-        let outcome = match self.init_column(ws, key, idx, dim, map, adj) {
+        let outcome = match self.init_column(ws, key, idx, dim, map, adj)? {
             Err(e) => Outcome::Pivot(e),
-            Ok(pivot) => match self.reduce(ws, dim, cols, map, store, pivot) {
+            Ok(pivot) => match self.reduce(ws, dim, cols, map, store, pivot)? {
                 Some(pv) => Outcome::Pivot(pv),
                 None => Outcome::Essential,
             },
         };
         if let Outcome::Pivot(_) = outcome {
-            self.drain_reduction(ws);
+            self.drain_reduction(ws)?;
         } else {
             ws.v_out.clear();
             if !ws.red.is_empty() {
-                self.drain_reduction(ws);
+                self.drain_reduction(ws)?;
             }
         }
-        outcome
+        Ok(outcome)
     }
 
     /// Reduces all columns of dimension `dim`; returns the outcome of each column and the
-    /// reduction columns (for cocycles), and fills `map` with the pivots.
+    /// reduction columns (for cocycles), and fills `map` with the pivots. Every structure that
+    /// grows claims its bytes from `meter` first; a refusal stops the reduction.
+    #[allow(clippy::too_many_arguments)]
     fn compute_pairs(
         &self,
         dim: usize,
         cols: &[(u64, u64)],
         map: &mut PivotMap,
+        map_claim: &mut Claim,
         threads: usize,
         keep_v_for_cocycles: bool,
         edge_lists: &[&[(u64, u64)]],
-    ) -> (Vec<(usize, u64)>, ColumnStore, Vec<Vec<VEntry>>) {
-        let mut adj = (self.n <= MAX_BITS_VERTICES && self.n > 0)
-            .then(|| AdjacencyBits::new(self.n, edge_lists, self.binom));
-        let mut store = ColumnStore::default();
-        // (column, death key) of the intervals of positive length; u64::MAX = essential.
-        let mut outcomes: Vec<(usize, u64)> = Vec::new();
-        let mut essential_v: Vec<Vec<VEntry>> = Vec::new();
-        let mut ws = Workspace::new();
-        let mut record = |j: usize,
-                          outcome: Outcome,
-                          v: &[VEntry],
-                          map: &mut PivotMap,
-                          store: &mut ColumnStore,
-                          outcomes: &mut Vec<(usize, u64)>| {
+        meter: &MemoryMeter,
+    ) -> Result<Pairs, OverCap> {
+        let mut adj_claim = Claim::default();
+        let use_bits = self.n <= MAX_BITS_VERTICES && self.n > 0;
+        if use_bits {
+            adj_claim.set(meter, vec_bytes::<u64>(self.n * self.n.div_ceil(64)))?;
+        }
+        let mut adj = use_bits.then(|| AdjacencyBits::new(self.n, edge_lists, self.binom));
+        let mut pairs = Pairs {
+            outcomes: Vec::new(),
+            store: ColumnStore::default(),
+            essential_v: Vec::new(),
+            claim: Claim::default(),
+        };
+        let mut ws = Workspace::new(meter);
+        // Records a column's outcome (the pivot must not be in `map` yet).
+        let record = |j: usize,
+                      outcome: Outcome,
+                      v: &[VEntry],
+                      map: &mut PivotMap,
+                      map_claim: &mut Claim,
+                      pairs: &mut Pairs|
+         -> Result<(), OverCap> {
+            let o = &mut pairs.outcomes;
+            if o.len() == o.capacity() {
+                let cap = grown_capacity(o.capacity(), o.len() + 1);
+                pairs
+                    .claim
+                    .grow_by(meter, vec_bytes::<(usize, u64)>(cap - o.capacity()))?;
+            }
             match outcome {
                 Outcome::Pivot(pv) => {
+                    if map.len() >= map.capacity() {
+                        map_claim.at_least(
+                            meter,
+                            map_bytes_after_insert(map.len(), map.capacity(), 16),
+                        )?;
+                    }
+                    pairs.store.push_column(j, v, meter)?;
                     map.insert(pv.idx, pack_pivot(j, pv.coef));
-                    store.push_column(j, v);
                     if pv.key > cols[j].0 {
-                        outcomes.push((j, pv.key));
+                        pairs.outcomes.push((j, pv.key));
                     }
                 }
                 Outcome::Essential => {
                     if keep_v_for_cocycles {
-                        essential_v.push(v.to_vec());
+                        let e = &pairs.essential_v;
+                        let mut bytes = vec_bytes::<VEntry>(v.len());
+                        if e.len() == e.capacity() {
+                            let cap = grown_capacity(e.capacity(), e.len() + 1);
+                            bytes += vec_bytes::<Vec<VEntry>>(cap - e.capacity());
+                        }
+                        pairs.claim.grow_by(meter, bytes)?;
+                        pairs.essential_v.push(v.to_vec());
                     }
-                    outcomes.push((j, u64::MAX));
+                    pairs.outcomes.push((j, u64::MAX));
                 }
             }
+            Ok(())
         };
         if threads <= 1 {
             for j in 0..cols.len() {
                 if let Some(a) = adj.as_mut() {
                     a.shrink_to(cols[j].0, edge_lists, self.binom, self.n);
                 }
-                let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store, adj.as_ref());
+                let outcome =
+                    self.reduce_full(&mut ws, dim, cols, j, map, &pairs.store, adj.as_ref())?;
                 let v = std::mem::take(&mut ws.v_out);
-                record(j, outcome, &v, map, &mut store, &mut outcomes);
+                let r = record(j, outcome, &v, map, map_claim, &mut pairs);
                 ws.v_out = v;
+                r?;
             }
         } else {
             let mut start = 0usize;
@@ -444,54 +587,63 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                     a.shrink_to(cols[start].0, edge_lists, self.binom, self.n);
                 }
                 let adj_ro = adj.as_ref();
+                // The block's first-pass results (their reduction columns are claimed one by one).
+                let mut block_claim = Claim::default();
+                block_claim.set(meter, vec_bytes::<FirstPass>(end - start))?;
                 let first: Vec<FirstPass> = {
                     let map_ro: &PivotMap = map;
-                    let store_ro = &store;
+                    let store_ro = &pairs.store;
                     (start..end)
                         .into_par_iter()
                         .with_min_len(16)
-                        .map_init(Workspace::new, |ws, j| {
-                            let outcome =
-                                self.reduce_full(ws, dim, cols, j, map_ro, store_ro, adj_ro);
-                            FirstPass {
-                                outcome,
-                                v: if ws.v_out.is_empty() {
+                        .map_init(
+                            || Workspace::new(meter),
+                            |ws, j| {
+                                let outcome =
+                                    self.reduce_full(ws, dim, cols, j, map_ro, store_ro, adj_ro);
+                                let v = if outcome.is_err() || ws.v_out.is_empty() {
                                     Vec::new()
+                                } else if meter.grow(vec_bytes::<VEntry>(ws.v_out.len())).is_err() {
+                                    return FirstPass {
+                                        outcome: Err(OverCap),
+                                        v: Vec::new(),
+                                    };
                                 } else {
                                     ws.v_out.clone()
-                                },
-                            }
-                        })
+                                };
+                                FirstPass { outcome, v }
+                            },
+                        )
                         .collect()
                 };
+                let first_v_bytes: u64 =
+                    first.iter().map(|fp| vec_bytes::<VEntry>(fp.v.len())).sum();
+                block_claim.grow_by_granted(first_v_bytes);
+                if first.iter().any(|fp| fp.outcome.is_err()) {
+                    return Err(OverCap);
+                }
                 let mut redone = 0usize;
                 for (off, fp) in first.into_iter().enumerate() {
                     let j = start + off;
-                    let mut conflict = false;
-                    if let Outcome::Pivot(pv) = fp.outcome {
-                        // One probe both checks for a conflict and claims the pivot.
-                        match map.entry(pv.idx) {
-                            std::collections::hash_map::Entry::Vacant(e) => {
-                                e.insert(pack_pivot(j, pv.coef));
-                                store.push_column(j, &fp.v);
-                                if pv.key > cols[j].0 {
-                                    outcomes.push((j, pv.key));
-                                }
-                                continue;
-                            }
-                            std::collections::hash_map::Entry::Occupied(_) => conflict = true,
-                        }
-                    }
-                    if conflict {
+                    let Ok(outcome) = fp.outcome else {
+                        return Err(OverCap);
+                    };
+                    if let Outcome::Pivot(pv) = outcome
+                        && map.contains_key(&pv.idx)
+                    {
+                        // Conflict: the pivot was claimed earlier in this block; redo.
                         redone += 1;
-                        let outcome = self.reduce_full(&mut ws, dim, cols, j, map, &store, adj_ro);
+                        let outcome =
+                            self.reduce_full(&mut ws, dim, cols, j, map, &pairs.store, adj_ro)?;
                         let v = std::mem::take(&mut ws.v_out);
-                        record(j, outcome, &v, map, &mut store, &mut outcomes);
+                        let r = record(j, outcome, &v, map, map_claim, &mut pairs);
                         ws.v_out = v;
+                        r?;
                     } else {
-                        record(j, fp.outcome, &fp.v, map, &mut store, &mut outcomes);
+                        record(j, outcome, &fp.v, map, map_claim, &mut pairs)?;
                     }
                 }
+                block_claim.release(meter);
                 let len = end - start;
                 start = end;
                 // Adapt the block size to the conflict rate (does not affect the result).
@@ -502,7 +654,27 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 }
             }
         }
-        (outcomes, store, essential_v)
+        drop(adj);
+        adj_claim.release(meter);
+        Ok(pairs)
+    }
+}
+
+/// What [`Reducer::compute_pairs`] returns: `(column, death key)` of the intervals of positive
+/// length (`u64::MAX` = essential), the stored reduction columns, and the reduction columns of
+/// the essential classes (only for cocycles).
+struct Pairs {
+    outcomes: Vec<(usize, u64)>,
+    store: ColumnStore,
+    essential_v: Vec<Vec<VEntry>>,
+    /// Bytes of `outcomes` and `essential_v`.
+    claim: Claim,
+}
+
+impl Pairs {
+    fn release(&mut self, meter: &MemoryMeter) {
+        self.store.release(meter);
+        self.claim.release(meter);
     }
 }
 
@@ -532,12 +704,25 @@ fn sort_columns(cols: &mut [(u64, u64)], threads: usize) {
     }
 }
 
-/// Runs the whole computation. Must be called inside the caller's local rayon pool.
+/// Runs the whole computation. Must be called inside the caller's local rayon pool. The bytes of
+/// every structure built here (edges, columns to reduce, pivot maps, reduction columns, working
+/// heaps, cocycles) are claimed from `meter` before they grow; a refusal returns
+/// [`RipserError::ReductionMemoryCap`].
 pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
     cx: &C,
     binom: &BinomialTable,
     params: &Params<V>,
-) -> RawBarcodes {
+    meter: &MemoryMeter,
+) -> Result<RawBarcodes, RipserError> {
+    compute_barcodes_metered(cx, binom, params, meter).map_err(|OverCap| meter.error())
+}
+
+fn compute_barcodes_metered<V: Value, C: Complex<V>>(
+    cx: &C,
+    binom: &BinomialTable,
+    params: &Params<V>,
+    meter: &MemoryMeter,
+) -> Result<RawBarcodes, OverCap> {
     let n = cx.n();
     let p = params.modulus;
     let mut inverse = vec![0u32; p as usize];
@@ -570,13 +755,24 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
             .cocycles
             .then(|| vec![Vec::new(); params.max_dim + 1]),
     };
+    meter.set_dim(0);
+    // Fixed-size structures of dimension 0: union-find, the spanning tree, the intervals.
+    let mut fixed = Claim::default();
+    fixed.set(
+        meter,
+        vec_bytes::<usize>(n) + n as u64 + vec_bytes::<(u64, u64)>(n) + vec_bytes::<Interval>(n),
+    )?;
 
     // Dimension 0. Edges sorted in column order (diameter descending, index ascending) and
     // processed in reverse, i.e. in filtration order.
-    let mut edges: Vec<(u64, u64)> = cx.edge_keys(params.threshold, binom);
+    let mut edges_claim = Claim::default();
+    edges_claim.set(meter, vec_bytes::<(u64, u64)>(params.n_edges))?;
+    let mut edges: Vec<(u64, u64)> = cx.edge_keys(params.threshold, binom, params.n_edges);
+    edges_claim.set(meter, vec_bytes::<(u64, u64)>(edges.capacity()))?;
     sort_columns(&mut edges, params.threads);
     let mut uf = UnionFind::new(n);
     let mut cols: Vec<(u64, u64)> = Vec::new();
+    let mut cols_claim = Claim::default();
     let mut tree: Vec<(u64, u64)> = Vec::with_capacity(n.saturating_sub(1));
     let mut verts = Vec::with_capacity(2);
     for &(key, idx) in edges.iter().rev() {
@@ -593,6 +789,10 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
                 });
             }
         } else if params.max_dim >= 1 {
+            if cols.len() == cols.capacity() {
+                let cap = grown_capacity(cols.capacity(), cols.len() + 1);
+                cols_claim.at_least(meter, vec_bytes::<(u64, u64)>(cap))?;
+            }
             cols.push((key, idx));
         }
     }
@@ -605,36 +805,47 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
         }
     }
     if params.max_dim == 0 {
-        return out;
+        return Ok(out);
     }
     cols.reverse();
     tree.reverse();
     if params.max_dim == 1 {
         // The edge list is only needed again to assemble dimension 2.
         edges = Vec::new();
+        edges_claim.release(meter);
     }
     // All simplices of the current dimension (needed to assemble the next one; dimension 1
     // uses `edges`).
     let mut simplices: Vec<(u64, u64)> = Vec::new();
+    let mut simplices_claim = Claim::default();
+    let mut out_claim = Claim::default();
 
     for dim in 1..=params.max_dim {
+        meter.set_dim(dim);
+        let mut map_claim = Claim::default();
+        map_claim.set(meter, map_bytes(cols.len(), 16))?;
         let mut map = pivot_map_with_capacity(cols.len());
+        map_claim.set(meter, map_bytes(map.capacity(), 16))?;
         let lists: Vec<&[(u64, u64)]> = if edges.is_empty() {
             vec![&cols, &tree]
         } else {
             vec![&edges]
         };
-        let (reported, store, essential_v) = red.compute_pairs(
+        let mut pairs = red.compute_pairs(
             dim,
             &cols,
             &mut map,
+            &mut map_claim,
             params.threads,
             params.cocycles,
             &lists,
-        );
+            meter,
+        )?;
         drop(lists);
-        let mut ess_it = essential_v.into_iter();
-        for &(j, death_key) in &reported {
+        let bar_bytes = vec_bytes::<Interval>(pairs.outcomes.len());
+        out_claim.grow_by(meter, bar_bytes)?;
+        let mut ess_it = std::mem::take(&mut pairs.essential_v).into_iter();
+        for &(j, death_key) in &pairs.outcomes {
             let (key, idx) = cols[j];
             let birth = V::from_key(key).to_f64();
             let essential = death_key == u64::MAX;
@@ -650,8 +861,13 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
                 let v = if essential {
                     ess_it.next().unwrap_or_default()
                 } else {
-                    store.column(j).to_vec()
+                    pairs.store.column(j).to_vec()
                 };
+                let per_entry = vec_bytes::<usize>(dim + 1) + vec_bytes::<CocycleEntry>(1);
+                out_claim.grow_by(
+                    meter,
+                    per_entry * (v.len() as u64 + 1) + vec_bytes::<Cocycle>(1),
+                )?;
                 let mut entries = vec![cocycle_entry(binom, n, dim, idx, 1)];
                 for e in v {
                     entries.push(cocycle_entry(binom, n, dim, e.idx, e.coef));
@@ -659,17 +875,19 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
                 cc[dim].push(Cocycle { entries });
             }
         }
-        drop(store);
+        drop(ess_it);
+        pairs.release(meter);
+        drop(pairs);
         if dim == params.max_dim {
             break;
         }
         // Assemble the columns of dimension dim + 1 (clearing: skip pivots of dimension dim).
         let thr = params.threshold;
         let keep_all = dim + 1 < params.max_dim;
-        let gen_chunk = |chunk: &[(u64, u64)]| {
+        let gen_chunk = |chunk: &[(u64, u64)]| -> Result<Assembled, OverCap> {
             let mut verts = Vec::new();
-            let mut next_cols = Vec::new();
-            let mut next_all = Vec::new();
+            let mut a = Assembled::default();
+            let mut over = false;
             for &(key, idx) in chunk {
                 binom.vertices(idx, dim, n, &mut verts);
                 cx.for_each_cofacet(
@@ -682,35 +900,97 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
                     |d, i, _| {
                         let k = d.key();
                         if keep_all {
-                            next_all.push((k, i));
+                            if a.all.len() == a.all.capacity() {
+                                let cap = grown_capacity(a.all.capacity(), a.all.len() + 1);
+                                let b = vec_bytes::<(u64, u64)>(cap - a.all.capacity());
+                                if a.claim.grow_by(meter, b).is_err() {
+                                    over = true;
+                                    return false;
+                                }
+                            }
+                            a.all.push((k, i));
                         }
                         if !map.contains_key(&i) {
-                            next_cols.push((k, i));
+                            if a.cols.len() == a.cols.capacity() {
+                                let cap = grown_capacity(a.cols.capacity(), a.cols.len() + 1);
+                                let b = vec_bytes::<(u64, u64)>(cap - a.cols.capacity());
+                                if a.claim.grow_by(meter, b).is_err() {
+                                    over = true;
+                                    return false;
+                                }
+                            }
+                            a.cols.push((k, i));
                         }
                         true
                     },
                 );
+                if over {
+                    a.claim.release(meter);
+                    return Err(OverCap);
+                }
             }
-            (next_cols, next_all)
+            Ok(a)
         };
         let current: &[(u64, u64)] = if dim == 1 { &edges } else { &simplices };
-        let (mut next_cols, next_all) = if params.threads > 1 {
-            let parts: Vec<_> = current.par_chunks(4096).map(gen_chunk).collect();
-            let mut a = Vec::new();
-            let mut b = Vec::new();
-            for (x, y) in parts {
-                a.extend(x);
-                b.extend(y);
+        let next = if params.threads > 1 {
+            let parts: Vec<Result<Assembled, OverCap>> =
+                current.par_chunks(4096).map(gen_chunk).collect();
+            let mut parts_claim = Claim::default();
+            let mut failed = false;
+            for part in &parts {
+                match part {
+                    Ok(x) => parts_claim.grow_by_granted(x.claim.bytes()),
+                    Err(OverCap) => failed = true,
+                }
             }
-            (a, b)
+            if failed {
+                parts_claim.release(meter);
+                return Err(OverCap);
+            }
+            let parts: Vec<Assembled> = parts.into_iter().flatten().collect();
+            let n_cols: usize = parts.iter().map(|x| x.cols.len()).sum();
+            let n_all: usize = parts.iter().map(|x| x.all.len()).sum();
+            let mut joined = Assembled::default();
+            joined.claim.grow_by(
+                meter,
+                vec_bytes::<(u64, u64)>(n_cols) + vec_bytes::<(u64, u64)>(n_all),
+            )?;
+            joined.cols.reserve_exact(n_cols);
+            joined.all.reserve_exact(n_all);
+            for x in parts {
+                joined.cols.extend_from_slice(&x.cols);
+                joined.all.extend_from_slice(&x.all);
+            }
+            parts_claim.release(meter);
+            joined
         } else {
-            gen_chunk(current)
+            gen_chunk(current)?
         };
+        drop(map);
+        map_claim.release(meter);
+        let Assembled {
+            cols: mut next_cols,
+            all: next_all,
+            claim: next_claim,
+        } = next;
         sort_columns(&mut next_cols, params.threads);
         cols = next_cols;
         simplices = next_all;
+        cols_claim.release(meter);
+        simplices_claim.release(meter);
+        // The assembled vectors' bytes now belong to `cols` and `simplices`.
+        cols_claim = next_claim;
     }
-    out
+    Ok(out)
+}
+
+/// Columns (and, when needed, all simplices) of the next dimension assembled from a chunk of
+/// simplices, with the bytes claimed for them.
+#[derive(Default)]
+struct Assembled {
+    cols: Vec<(u64, u64)>,
+    all: Vec<(u64, u64)>,
+    claim: Claim,
 }
 
 fn cocycle_entry(binom: &BinomialTable, n: usize, dim: usize, idx: u64, coef: u32) -> CocycleEntry {

@@ -9,10 +9,13 @@ use crate::value::Value;
 pub(crate) trait Complex<V: Value>: Sync {
     /// Number of vertices.
     fn n(&self) -> usize;
+    /// Heap bytes held by the complex (counted by the memory meter).
+    fn heap_bytes(&self) -> u64;
     /// Length of the edge `{i, j}` (`i != j`), infinity if absent.
     fn edge_length(&self, i: usize, j: usize) -> V;
-    /// All edges of length `<= thr` as `(length key, edge index)`, in no particular order.
-    fn edge_keys(&self, thr: V, binom: &BinomialTable) -> Vec<(u64, u64)>;
+    /// All edges of length `<= thr` as `(length key, edge index)`, in no particular order, in a
+    /// vector allocated with capacity `cap` (the caller's edge count).
+    fn edge_keys(&self, thr: V, binom: &BinomialTable, cap: usize) -> Vec<(u64, u64)>;
     /// Calls `f(diameter, index, odd_sign)` for each cofacet of diameter `<= thr` of the simplex with
     /// vertices `verts` (strictly decreasing), diameter `diam` and index `idx`, in decreasing index
     /// order. With `only_above`, only cofacets whose new vertex exceeds `verts[0]`. Stops as soon as
@@ -98,14 +101,17 @@ impl<V: Value> Complex<V> for DenseLower<V> {
     fn n(&self) -> usize {
         self.n
     }
+    fn heap_bytes(&self) -> u64 {
+        (self.lower.capacity() * std::mem::size_of::<V>()) as u64
+    }
 
     #[inline]
     fn edge_length(&self, i: usize, j: usize) -> V {
         self.dist(i, j)
     }
 
-    fn edge_keys(&self, thr: V, binom: &BinomialTable) -> Vec<(u64, u64)> {
-        let mut out = Vec::new();
+    fn edge_keys(&self, thr: V, binom: &BinomialTable, cap: usize) -> Vec<(u64, u64)> {
+        let mut out = Vec::with_capacity(cap);
         for i in 1..self.n {
             let base = binom.get(i, 2);
             for (j, &d) in self.lower[i * (i - 1) / 2..i * (i - 1) / 2 + i]
@@ -202,14 +208,21 @@ impl<V: Value> Complex<V> for SparseGraph<V> {
     fn n(&self) -> usize {
         self.neighbors.len()
     }
+    fn heap_bytes(&self) -> u64 {
+        let per = std::mem::size_of::<(usize, V)>() as u64;
+        self.neighbors
+            .iter()
+            .map(|l| l.capacity() as u64 * per + 24)
+            .sum()
+    }
 
     #[inline]
     fn edge_length(&self, i: usize, j: usize) -> V {
         self.dist(i, j).unwrap_or(V::INFINITY)
     }
 
-    fn edge_keys(&self, thr: V, binom: &BinomialTable) -> Vec<(u64, u64)> {
-        let mut out = Vec::new();
+    fn edge_keys(&self, thr: V, binom: &BinomialTable, cap: usize) -> Vec<(u64, u64)> {
+        let mut out = Vec::with_capacity(cap);
         for (i, list) in self.neighbors.iter().enumerate() {
             for &(j, d) in list {
                 if j < i && d <= thr {

@@ -40,11 +40,30 @@ pub enum RipserError {
         /// Number of vertices of the largest simplex enumerated (`max_dim + 2`).
         k: usize,
     },
-    /// The estimated peak memory exceeds the configured cap.
+    /// The up-front estimate of the peak memory (input copy, edges, columns to reduce; see
+    /// [`crate::RipsOptions::memory_cap_bytes`]) exceeds the configured cap. Nothing was computed.
     #[error("estimated memory {estimated_bytes} bytes exceeds the cap of {cap_bytes} bytes")]
     MemoryCap {
         /// Estimated peak memory.
         estimated_bytes: u64,
+        /// Configured cap ([`crate::RipsOptions::memory_cap_bytes`]).
+        cap_bytes: u64,
+    },
+    /// The reduction outgrew the configured cap while running: the bytes held by its growing
+    /// structures (columns to reduce, pivot maps, stored reduction columns, working heaps) plus the
+    /// input would exceed [`crate::RipsOptions::memory_cap_bytes`]. The computation stopped before
+    /// the refused allocation.
+    #[error(
+        "memory cap of {cap_bytes} bytes reached in dimension {dim}: {used_bytes} bytes in use, \
+         {requested_bytes} more needed; raise the cap, lower the threshold or use edge collapse"
+    )]
+    ReductionMemoryCap {
+        /// Homology dimension being computed (0: the edges and dimension 0).
+        dim: usize,
+        /// Bytes in use (input, tables and the reduction's structures) when growth was refused.
+        used_bytes: u64,
+        /// Size of the refused growth.
+        requested_bytes: u64,
         /// Configured cap ([`crate::RipsOptions::memory_cap_bytes`]).
         cap_bytes: u64,
     },

@@ -25,10 +25,18 @@
 //! it is slower. It is off by default and in the CLI (whose output must be Ripser's, byte for
 //! byte); `ripser-rs --collapse` turns it on.
 //!
-//! Memory: before allocating, the peak memory is estimated from the number of edges under the
-//! threshold (and, for `max_dim >= 2`, the expected number of higher simplices); inputs above
-//! [`RipsOptions::memory_cap_bytes`] (16 GiB by default) are refused with
-//! [`RipserError::MemoryCap`]. The estimate does not bound the working columns of the reduction.
+//! Memory: [`RipsOptions::memory_cap_bytes`] (16 GiB by default) is enforced twice. Before
+//! allocating, the predictable part (input copy, edges, columns to reduce; for `max_dim >= 2` the
+//! expected number of higher simplices) is estimated, and inputs above the cap are refused with
+//! [`RipserError::MemoryCap`]. While the reduction runs, every structure that grows (columns to
+//! reduce, pivot maps, stored reduction columns, working heaps of every thread, cocycles) claims
+//! its bytes before allocating, and the computation stops with
+//! [`RipserError::ReductionMemoryCap`] (naming the dimension, the bytes in use and the cap) as
+//! soon as input plus claims would exceed the cap. The counts are container capacities (the heap
+//! memory held), so the resident size can exceed them by the allocator's overhead and by the
+//! caller's own copy of the input. Whether a tight cap is reached may depend on the thread count
+//! (each thread has its own working heaps); a computation that succeeds gives the same barcode
+//! for every thread count and every cap.
 //!
 //! Parallelism: [`RipsOptions::threads`] builds a local rayon pool; columns are reduced in parallel
 //! blocks against the pivots known at the start of the block and conflicts are redone
@@ -56,6 +64,7 @@ pub mod cpp_float;
 mod edge_collapse;
 mod error;
 pub mod input;
+mod memory_meter;
 mod options;
 mod pivot_map;
 pub mod report;

@@ -70,7 +70,10 @@ impl RipsOptions {
         self.collapse = on;
         self
     }
-    /// Refuse inputs whose estimated peak memory exceeds this many bytes.
+    /// Memory cap in bytes: inputs whose up-front estimate exceeds it are refused
+    /// ([`RipserError::MemoryCap`]), and the reduction stops with
+    /// [`RipserError::ReductionMemoryCap`] as soon as the input plus the bytes held by its growing
+    /// structures would exceed it.
     pub fn memory_cap_bytes(mut self, bytes: u64) -> Self {
         self.memory_cap_bytes = bytes;
         self

@@ -24,6 +24,8 @@ pub struct ReportSettings {
     pub threads: usize,
     /// Edge collapse pre-pass.
     pub collapse: bool,
+    /// Memory cap in bytes ([`RipsOptions::memory_cap_bytes`]).
+    pub memory_cap_bytes: u64,
 }
 
 impl Default for ReportSettings {
@@ -35,6 +37,7 @@ impl Default for ReportSettings {
             modulus: 2,
             threads: 1,
             collapse: false,
+            memory_cap_bytes: crate::options::DEFAULT_MEMORY_CAP_BYTES,
         }
     }
 }
@@ -64,7 +67,8 @@ pub fn ripser_report(
     let mut opts = RipsOptions::new()
         .modulus(s.modulus)
         .threads(s.threads)
-        .collapse(s.collapse);
+        .collapse(s.collapse)
+        .memory_cap_bytes(s.memory_cap_bytes);
     let n;
     let bars = match input {
         ParsedInput::Sparse { n: nn, edges } => {

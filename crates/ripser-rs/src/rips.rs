@@ -7,6 +7,7 @@ use crate::cohomology::{Params, compute_barcodes};
 use crate::complex::{Complex, DenseLower, SparseGraph};
 use crate::edge_collapse::collapse_edges;
 use crate::error::RipserError;
+use crate::memory_meter::MemoryMeter;
 use crate::options::{CheckedOptions, RipsOptions};
 use crate::value::Value;
 
@@ -64,7 +65,10 @@ pub fn rips_full(n: usize, full: &[f64], opts: &RipsOptions) -> Result<Barcodes,
             lower.push(a);
         }
     }
-    let lower = validate_lower(n, &lower)?;
+    let lower = {
+        let raw = lower;
+        validate_lower(n, &raw)?
+    };
     run_dense(n, lower, &opts)
 }
 
@@ -99,8 +103,8 @@ pub fn rips_point_cloud(
             });
         }
     }
-    let lower = euclidean_lower(n_points, ambient_dim, coords);
-    let lower = validate_lower(n_points, &lower)?;
+    // The raw distances are dropped once validated (one copy of the matrix in memory).
+    let lower = validate_lower(n_points, &euclidean_lower(n_points, ambient_dim, coords))?;
     run_dense(n_points, lower, &opts)
 }
 
@@ -306,7 +310,17 @@ fn enclosing_radius_v<V: Value>(n: usize, lower: &[V]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Rough peak-memory estimate (bytes) of the reduction for `m` edges.
+/// Up-front estimate (bytes) of the memory that can be predicted before the reduction runs, for
+/// `n` vertices and `m` edges under the threshold: `base` (the copy of the input and, on the
+/// sparse and collapse paths, the edge lists and bit matrix), 64 bytes per vertex, 96 bytes per
+/// edge (sorted edge list, columns to reduce of dimension 1, pivot map, bookkeeping) and, for
+/// `max_dim >= 2`, 72 bytes per expected simplex of dimension `2..=max_dim` (columns to reduce,
+/// pivot map), the simplex counts taken from an Erdos-Renyi graph of the same edge density.
+///
+/// It does not, and cannot, bound the stored reduction columns and the working heaps of the
+/// reduction: their size depends on the order of the simplices and on ties (trajectory matrices
+/// with many zero distances make them grow far beyond the columns to reduce). Those are counted
+/// while the reduction runs (see [`crate::memory_meter`]) against the same cap.
 fn estimate_memory(n: usize, m: usize, max_dim: usize, base: u64) -> u64 {
     let pairs = (n as f64) * (n as f64 - 1.0) / 2.0;
     let density = if pairs > 0.0 { m as f64 / pairs } else { 0.0 };
@@ -349,8 +363,15 @@ fn run_complex<V: Value, C: Complex<V> + CollapseInput<V>>(
         modulus: opts.modulus,
         cocycles: opts.cocycles,
         threads: opts.threads,
+        n_edges: m,
     };
-    let work = || compute_barcodes(&cx, &binom, &params);
+    // Runtime guard: the input and the tables are in use from the start; the reduction's
+    // structures claim their bytes as they grow.
+    let meter = MemoryMeter::new(
+        opts.memory_cap_bytes,
+        cx.heap_bytes().saturating_add(binom.heap_bytes()),
+    );
+    let work = || compute_barcodes(&cx, &binom, &params, &meter);
     let raw = if opts.threads > 1 {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(opts.threads)
@@ -359,13 +380,21 @@ fn run_complex<V: Value, C: Complex<V> + CollapseInput<V>>(
         pool.install(work)
     } else {
         work()
-    };
+    }?;
+    #[cfg(test)]
+    LAST_PEAK.with(|c| c.set(meter.peak()));
     Ok(Barcodes {
         dims: raw.dims,
         cocycles: raw.cocycles,
         threshold: thr_v.to_f64(),
         n_points: n,
     })
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Peak bytes counted by the memory meter in this thread's last successful run (tests).
+    static LAST_PEAK: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
 /// Edge counting for the memory estimate.
@@ -567,5 +596,127 @@ mod tests {
         let lower = [1.0f64, 3.0, 2.0];
         assert_eq!(enclosing_radius(3, &lower), 2.0);
         assert_eq!(enclosing_radius::<f64>(1, &[]), 0.0);
+    }
+
+    /// Integer distances in `0..levels` (many ties) on `n` points.
+    fn tied_lower(n: usize, levels: u32, seed: u64) -> Vec<f64> {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..n * (n - 1) / 2)
+            .map(|_| f64::from(rng.random_range(0..levels)))
+            .collect()
+    }
+
+    /// Regression: the up-front estimate fits the cap, but the reduction's working columns and
+    /// stored reduction columns outgrow it (a 4900-segment trajectory matrix reached 18 GB under a
+    /// 16 GiB cap). The runtime guard must stop with an error, for every thread count.
+    #[test]
+    fn memory_cap_counts_reduction_columns() {
+        let n = 160;
+        let lower = tied_lower(n, 20, 7);
+        let thr = enclosing_radius(n, &lower);
+        let m = lower.iter().filter(|&&d| d <= thr).count();
+        let est = estimate_memory(n, m, 1, (lower.len() * 8) as u64);
+        let free = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(1)).unwrap();
+        let peak = LAST_PEAK.with(|c| c.get());
+        assert!(
+            peak > 4 * est,
+            "input too easy: peak {peak}, estimate {est}"
+        );
+        let cap = 2 * est;
+        for threads in [1, 2] {
+            let opts = RipsOptions::new()
+                .max_dim(1)
+                .threads(threads)
+                .memory_cap_bytes(cap);
+            match rips_lower_f64(n, &lower, &opts) {
+                Err(RipserError::ReductionMemoryCap {
+                    dim,
+                    used_bytes,
+                    requested_bytes,
+                    cap_bytes,
+                }) => {
+                    assert_eq!(dim, 1);
+                    assert_eq!(cap_bytes, cap);
+                    assert!(used_bytes <= cap && used_bytes + requested_bytes > cap);
+                }
+                other => panic!("threads {threads}: expected ReductionMemoryCap, got {other:?}"),
+            }
+        }
+        // The message names the cap, the bytes in use and the dimension.
+        let err = rips_lower_f64(n, &lower, &RipsOptions::new().memory_cap_bytes(cap)).unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains(&cap.to_string()) && msg.contains("dimension 1"),
+            "{msg}"
+        );
+        // A cap just above the peak lets it through unchanged.
+        let opts = RipsOptions::new().max_dim(1).memory_cap_bytes(peak);
+        assert_eq!(rips_lower_f64(n, &lower, &opts).unwrap(), free);
+    }
+
+    #[test]
+    fn generous_cap_gives_same_barcode() {
+        for (n, levels, dim) in [(60usize, 4u32, 2usize), (90, 20, 1)] {
+            let lower = tied_lower(n, levels, 11);
+            let none = RipsOptions::new().max_dim(dim).memory_cap_bytes(u64::MAX);
+            let reference = rips_lower_f64(n, &lower, &none).unwrap();
+            for threads in [1, 2, 3] {
+                for collapse in [false, true] {
+                    let opts = RipsOptions::new()
+                        .max_dim(dim)
+                        .threads(threads)
+                        .collapse(collapse)
+                        .cocycles(!collapse)
+                        .memory_cap_bytes(1 << 30);
+                    let bars = rips_lower_f64(n, &lower, &opts).unwrap();
+                    for d in 0..=dim {
+                        let mut a = bars.intervals(d).to_vec();
+                        let mut b = reference.intervals(d).to_vec();
+                        let key = |x: &crate::Interval| (x.birth.to_bits(), x.death.to_bits());
+                        a.sort_by_key(key);
+                        b.sort_by_key(key);
+                        assert_eq!(a, b, "n {n} dim {d} threads {threads} collapse {collapse}");
+                        if !collapse {
+                            assert_eq!(bars.intervals(d), reference.intervals(d));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn reduction_cap_in_higher_dimension_and_sparse() {
+        // Dimension 2 columns (triangles) and the sparse path are metered too.
+        let n = 50;
+        let lower = tied_lower(n, 6, 3);
+        let opts = RipsOptions::new().max_dim(2);
+        rips_lower_f64(n, &lower, &opts).unwrap();
+        let peak = LAST_PEAK.with(|c| c.get());
+        let small = RipsOptions::new().max_dim(2).memory_cap_bytes(peak - 1);
+        let est = estimate_memory(n, lower.len(), 2, (lower.len() * 8) as u64);
+        if est < peak - 1 {
+            assert!(matches!(
+                rips_lower_f64(n, &lower, &small),
+                Err(RipserError::ReductionMemoryCap { .. })
+            ));
+        }
+        let edges: Vec<(usize, usize, f64)> = (1..n)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .zip(&lower)
+            .map(|((i, j), &d)| (i, j, d))
+            .collect();
+        let sparse = rips_sparse(n, &edges, &opts).unwrap();
+        let peak = LAST_PEAK.with(|c| c.get());
+        assert_eq!(sparse.intervals(2).len(), {
+            let t = rips_lower_f64(n, &lower, &opts.clone().threshold(f64::INFINITY)).unwrap();
+            t.intervals(2).len()
+        });
+        let small = RipsOptions::new().max_dim(2).memory_cap_bytes(peak / 2);
+        assert!(matches!(
+            rips_sparse(n, &edges, &small),
+            Err(RipserError::ReductionMemoryCap { .. }) | Err(RipserError::MemoryCap { .. })
+        ));
     }
 }

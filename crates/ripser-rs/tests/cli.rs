@@ -81,3 +81,38 @@ fn bad_inputs_fail_cleanly() {
     assert_eq!(code, 1);
     assert!(err.contains("prime"), "{err}");
 }
+
+/// `--memory-cap-mb`: a tied input whose up-front estimate fits in 4 MiB but whose reduction
+/// outgrows it fails with a clear message and exit code 1; a generous cap gives the normal output.
+#[test]
+fn memory_cap_flag_stops_reduction() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let n = 160;
+    let mut text = String::new();
+    for i in 0..n {
+        let row: Vec<String> = (0..i)
+            .map(|_| rng.random_range(0u32..20).to_string())
+            .collect();
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    let (code, out, err) = run(
+        &["--format", "lower", "--memory-cap-mb", "4"],
+        text.as_bytes(),
+    );
+    assert_eq!(code, 1, "stdout {out} stderr {err}");
+    assert!(
+        err.contains("memory cap of 4194304 bytes reached in dimension 1"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let (code, capped, err) = run(
+        &["--format", "lower", "--memory-cap-mb", "1024"],
+        text.as_bytes(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let (code, free, _) = run(&["--format", "lower"], text.as_bytes());
+    assert_eq!(code, 0);
+    assert_eq!(capped, free);
+}

@@ -11,7 +11,8 @@ use clap::Parser;
 use ripser_rs::input::{InputFormat, parse_reader};
 use ripser_rs::report::{ReportSettings, ripser_report};
 
-/// Command-line arguments (Ripser's flags plus `--threads`, `--json`, `--collapse`).
+/// Command-line arguments (Ripser's flags plus `--threads`, `--json`, `--collapse`,
+/// `--memory-cap-mb`).
 #[derive(Parser, Debug)]
 #[command(
     name = "ripser-rs",
@@ -44,6 +45,10 @@ struct Args {
     /// Edge-collapse pre-pass (same barcode, different print order).
     #[arg(long)]
     collapse: bool,
+    /// Memory cap in MiB (default 16384): refuse inputs estimated above it and stop the
+    /// reduction (exit code 1) as soon as its memory would exceed it.
+    #[arg(long, value_name = "MB")]
+    memory_cap_mb: Option<u64>,
     /// Input file (standard input if absent).
     filename: Option<String>,
 }
@@ -102,6 +107,11 @@ fn run(args: &Args) -> Result<String, String> {
         modulus: args.modulus,
         threads: args.threads,
         collapse: args.collapse,
+        memory_cap_bytes: args
+            .memory_cap_mb
+            .map_or(ripser_rs::DEFAULT_MEMORY_CAP_BYTES, |mb| {
+                mb.saturating_mul(1 << 20)
+            }),
     };
     let (text, bars) = ripser_report(&input, &settings).map_err(|e| e.to_string())?;
     if !args.json {
