@@ -148,6 +148,8 @@ struct Workspace<'m> {
     buf: Vec<HeapItem>,
     verts: Vec<usize>,
     v_out: Vec<VEntry>,
+    /// Whether the last column's coboundary was built (false: emergent pair found first).
+    materialized: bool,
     meter: &'m MemoryMeter,
     cob_claim: Claim,
     red_claim: Claim,
@@ -163,6 +165,7 @@ impl<'m> Workspace<'m> {
             buf: Vec::new(),
             verts: Vec::new(),
             v_out: Vec::new(),
+            materialized: false,
             meter,
             cob_claim: Claim::default(),
             red_claim: Claim::default(),
@@ -244,6 +247,12 @@ enum Outcome {
 struct FirstPass {
     outcome: Result<Outcome, OverCap>,
     v: Vec<VEntry>,
+    /// The working coboundary (a valid binary heap, pivot on top) of a column paired by
+    /// reduction, so that a conflict continues the reduction instead of redoing it; empty for
+    /// emergent pairs and essential columns.
+    cob: Vec<HeapItem>,
+    /// Bytes claimed for `cob`.
+    cob_bytes: u64,
 }
 
 struct Reducer<'a, V: Value, C: Complex<V>> {
@@ -337,6 +346,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         ws.cob.clear();
         ws.red.clear();
         ws.buf.clear();
+        ws.materialized = false;
         // A simplex has at most n cofacets: the buffer never grows past this.
         ws.reserve_buf(self.n)?;
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
@@ -403,6 +413,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         if let Some(e) = emergent {
             return Ok(Err(e));
         }
+        ws.materialized = true;
         ws.reserve_cob(ws.buf.len())?;
         merge_into_heap(&mut ws.cob, &mut ws.buf);
         Ok(Ok(self.get_pivot(&mut ws.cob)))
@@ -489,6 +500,40 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             if !ws.red.is_empty() {
                 self.drain_reduction(ws)?;
             }
+        }
+        Ok(outcome)
+    }
+
+    /// Continues the reduction of a column whose first pass (against fewer pivots) ended at
+    /// `pv`, which another column now owns: `ws.cob` is its working coboundary (pivot on top), `v`
+    /// its reduction column. Same result as [`Reducer::reduce_full`] against the current `map`.
+    #[allow(clippy::too_many_arguments)]
+    fn continue_column(
+        &self,
+        ws: &mut Workspace,
+        dim: usize,
+        cols: &[(u64, u64)],
+        map: &PivotMap,
+        store: &ColumnStore,
+        pv: HeapItem,
+        v: &[VEntry],
+    ) -> Result<Outcome, OverCap> {
+        ws.red.clear();
+        ws.reserve_red(v.len())?;
+        for e in v {
+            ws.red.push(HeapItem {
+                key: e.key,
+                idx: e.idx,
+                coef: e.coef,
+            });
+        }
+        let outcome = match self.reduce(ws, dim, cols, map, store, Some(pv))? {
+            Some(pv) => Outcome::Pivot(pv),
+            None => Outcome::Essential,
+        };
+        ws.v_out.clear();
+        if matches!(outcome, Outcome::Pivot(_)) || !ws.red.is_empty() {
+            self.drain_reduction(ws)?;
         }
         Ok(outcome)
     }
@@ -607,17 +652,40 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                                     return FirstPass {
                                         outcome: Err(OverCap),
                                         v: Vec::new(),
+                                        cob: Vec::new(),
+                                        cob_bytes: 0,
                                     };
                                 } else {
                                     ws.v_out.clone()
                                 };
-                                FirstPass { outcome, v }
+                                // Keep the working coboundary (and its claim) for a possible
+                                // conflict (only when columns were added: redoing the others only
+                                // costs their coboundary).
+                                let keep = ws.materialized
+                                    && !ws.v_out.is_empty()
+                                    && matches!(outcome, Ok(Outcome::Pivot(_)));
+                                let (cob, cob_bytes) = if keep {
+                                    (
+                                        std::mem::take(&mut ws.cob).into_vec(),
+                                        ws.cob_claim.hand_over_all(),
+                                    )
+                                } else {
+                                    (Vec::new(), 0)
+                                };
+                                FirstPass {
+                                    outcome,
+                                    v,
+                                    cob,
+                                    cob_bytes,
+                                }
                             },
                         )
                         .collect()
                 };
-                let first_v_bytes: u64 =
-                    first.iter().map(|fp| vec_bytes::<VEntry>(fp.v.len())).sum();
+                let first_v_bytes: u64 = first
+                    .iter()
+                    .map(|fp| vec_bytes::<VEntry>(fp.v.len()) + fp.cob_bytes)
+                    .sum();
                 block_claim.grow_by_granted(first_v_bytes);
                 if first.iter().any(|fp| fp.outcome.is_err()) {
                     return Err(OverCap);
@@ -631,10 +699,18 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                     if let Outcome::Pivot(pv) = outcome
                         && map.contains_key(&pv.idx)
                     {
-                        // Conflict: the pivot was claimed earlier in this block; redo.
+                        // Conflict: the pivot was claimed earlier in this block. Continue the
+                        // reduction from the first pass's state when it was kept, else redo.
                         redone += 1;
-                        let outcome =
-                            self.reduce_full(&mut ws, dim, cols, j, map, &pairs.store, adj_ro)?;
+                        let outcome = if fp.cob.is_empty() {
+                            self.reduce_full(&mut ws, dim, cols, j, map, &pairs.store, adj_ro)?
+                        } else {
+                            ws.cob_claim.release(meter);
+                            ws.cob = BinaryHeap::from(fp.cob);
+                            block_claim.hand_over(fp.cob_bytes);
+                            ws.cob_claim.grow_by_granted(fp.cob_bytes);
+                            self.continue_column(&mut ws, dim, cols, map, &pairs.store, pv, &fp.v)?
+                        };
                         let v = std::mem::take(&mut ws.v_out);
                         let r = record(j, outcome, &v, map, map_claim, &mut pairs);
                         ws.v_out = v;

@@ -719,4 +719,20 @@ mod tests {
             Err(RipserError::ReductionMemoryCap { .. }) | Err(RipserError::MemoryCap { .. })
         ));
     }
+
+    /// Tied inputs make columns of one parallel block end on the same pivot; the conflicting
+    /// columns continue from their first-pass state. Barcodes and cocycles must equal the
+    /// sequential ones for every thread count.
+    #[test]
+    fn threads_give_identical_cocycles_on_ties() {
+        for (n, levels, dim) in [(120usize, 20u32, 1usize), (40, 5, 2)] {
+            let lower = tied_lower(n, levels, 5);
+            let o = RipsOptions::new().max_dim(dim).cocycles(true).modulus(3);
+            let seq = rips_lower_f64(n, &lower, &o).unwrap();
+            for threads in [2, 3] {
+                let par = rips_lower_f64(n, &lower, &o.clone().threads(threads)).unwrap();
+                assert_eq!(par, seq, "n {n} threads {threads}");
+            }
+        }
+    }
 }
