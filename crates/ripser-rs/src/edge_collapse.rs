@@ -5,7 +5,18 @@
 //! time a new edge at `u` or `v` arrives (only those can break the domination), and it is deleted
 //! if it stays dominated until the end. The resulting filtered flag complex has the same
 //! persistence barcode with (usually far) fewer edges.
+//!
+//! Parallel form (deterministic): the edges are taken in batches; the domination tests of a
+//! batch run in parallel against the graph as it is at the start of the batch, each test
+//! refusing (a conflict) as soon as it would read a vertex that an earlier edge of the batch
+//! touches; the results are then committed in order, and conflicting edges are recomputed on the
+//! committed graph. An edge's test reads only the rows and processed lists of its endpoints and
+//! of the dominator candidates it examines, and those change only when an edge at one of these
+//! vertices is processed, so every committed result equals the sequential one.
 
+use rayon::prelude::*;
+
+use crate::error::RipserError;
 use crate::value::Value;
 
 struct Graph {
@@ -116,8 +127,77 @@ fn domination_breaks(
     best
 }
 
-/// A vertex dominating the edge `uv` at time `t`, if one is found.
-fn dominator(g: &Graph, s: &mut Scratch, u: usize, v: usize, t: u64, hint: usize) -> Option<usize> {
+/// A speculative test read a vertex that an earlier edge of its batch touches.
+struct Conflict;
+
+/// Which vertices a domination test may read (see the module documentation).
+trait ReadGuard {
+    /// Whether `covers(w)` is exact for the common neighbourhood `c`.
+    fn candidate_ok(&self, w: usize, c: &[u64]) -> bool;
+    /// Whether everything about the dominator `w` (its row and processed list) is exact.
+    fn dominator_ok(&self, w: usize) -> bool;
+}
+
+/// The committed graph: everything is exact.
+struct Exact;
+
+impl ReadGuard for Exact {
+    #[inline]
+    fn candidate_ok(&self, _: usize, _: &[u64]) -> bool {
+        true
+    }
+    #[inline]
+    fn dominator_ok(&self, _: usize) -> bool {
+        true
+    }
+}
+
+/// The graph at the start of a batch, read for the edge at position `i` of the batch.
+struct BatchGuard<'a> {
+    i: usize,
+    /// Position of the first batch edge at each vertex (`u32::MAX`: none).
+    first_pos: &'a [u32],
+    /// Head of each vertex's list of batch edges in `touch` (`u32::MAX`: none).
+    head: &'a [u32],
+    /// (position, other endpoint, next) of the batch edges at a vertex.
+    touch: &'a [(u32, u32, u32)],
+}
+
+impl ReadGuard for BatchGuard<'_> {
+    #[inline]
+    fn candidate_ok(&self, w: usize, c: &[u64]) -> bool {
+        if self.first_pos[w] as usize >= self.i {
+            return true;
+        }
+        // Earlier batch edges {w, y} change only bit y of w's neighbourhood, which matters only
+        // if y is a common neighbour.
+        let mut e = self.head[w];
+        while let Some(&(pos, y, next)) = self.touch.get(e as usize) {
+            let y = y as usize;
+            if (pos as usize) < self.i && c[y / 64] >> (y % 64) & 1 == 1 {
+                return false;
+            }
+            e = next;
+        }
+        true
+    }
+    #[inline]
+    fn dominator_ok(&self, w: usize) -> bool {
+        self.first_pos[w] as usize >= self.i
+    }
+}
+
+/// A vertex dominating the edge `uv` at time `t`, if one is found; `guard` says which
+/// candidates may be read (a refusal aborts with a conflict).
+fn dominator<R: ReadGuard>(
+    g: &Graph,
+    s: &mut Scratch,
+    u: usize,
+    v: usize,
+    t: u64,
+    hint: usize,
+    guard: &R,
+) -> Result<Option<usize>, Conflict> {
     g.neighbourhood(u, t, &mut s.c);
     g.neighbourhood(v, t, &mut s.nu);
     let mut any = false;
@@ -128,15 +208,24 @@ fn dominator(g: &Graph, s: &mut Scratch, u: usize, v: usize, t: u64, hint: usize
     s.c[u / 64] &= !(1 << (u % 64));
     s.c[v / 64] &= !(1 << (v % 64));
     if !any || s.c.iter().all(|&x| x == 0) {
-        return None;
+        return Ok(None);
     }
     let covers = |g: &Graph, s: &mut Scratch, w: usize| -> bool {
         g.neighbourhood(w, t, &mut s.nw);
         s.nw[w / 64] |= 1 << (w % 64);
         s.c.iter().zip(&s.nw).all(|(&c, &nw)| c & !nw == 0)
     };
-    if hint < g.n && s.c[hint / 64] >> (hint % 64) & 1 == 1 && covers(g, s, hint) {
-        return Some(hint);
+    if hint < g.n && s.c[hint / 64] >> (hint % 64) & 1 == 1 {
+        if !guard.candidate_ok(hint, &s.c) {
+            return Err(Conflict);
+        }
+        if covers(g, s, hint) {
+            return if guard.dominator_ok(hint) {
+                Ok(Some(hint))
+            } else {
+                Err(Conflict)
+            };
+        }
     }
     for k in 0..g.words {
         let mut x = s.c[k];
@@ -147,28 +236,115 @@ fn dominator(g: &Graph, s: &mut Scratch, u: usize, v: usize, t: u64, hint: usize
             if w == hint {
                 continue;
             }
+            if !guard.candidate_ok(w, &s.c) {
+                return Err(Conflict);
+            }
             if covers(g, s, w) {
-                return Some(w);
+                return if guard.dominator_ok(w) {
+                    Ok(Some(w))
+                } else {
+                    Err(Conflict)
+                };
             }
         }
     }
-    None
+    Ok(None)
 }
 
-/// Returns a reduced edge list whose flag filtration has the same persistence barcode.
+/// What processing one edge decides: the time it survives from (`None`: deleted) and the last
+/// dominator found (the next hint of both endpoints).
+#[derive(Clone, Copy)]
+struct Decision {
+    survive_at: Option<u64>,
+    last_dominator: Option<usize>,
+}
+
+/// Processes edge `ab` of time key `t` (its unprocessed bit may still be set: the test never
+/// reads it). `h0` is the hint of the endpoints.
+fn decide<R: ReadGuard>(
+    g: &Graph,
+    s: &mut Scratch,
+    a: usize,
+    b: usize,
+    mut t: u64,
+    h0: usize,
+    guard: &R,
+) -> Result<Decision, Conflict> {
+    let mut h = h0;
+    let mut last = None;
+    let survive_at = loop {
+        match dominator(g, s, a, b, t, h, guard)? {
+            None => break Some(t),
+            Some(w) => {
+                h = w;
+                last = Some(w);
+                match domination_breaks(g, s, a, b, w, t) {
+                    Some(k) => t = k,
+                    None => break None,
+                }
+            }
+        }
+    };
+    Ok(Decision {
+        survive_at,
+        last_dominator: last,
+    })
+}
+
+impl Scratch {
+    fn new(n: usize, words: usize) -> Self {
+        Self {
+            nu: vec![0; words],
+            c: vec![0; words],
+            nw: vec![0; words],
+            time_v: vec![u64::MAX; n],
+            time_w: vec![u64::MAX; n],
+        }
+    }
+}
+
+/// Returns a reduced edge list whose flag filtration has the same persistence barcode. With
+/// `threads > 1` the domination tests run in a local pool; the result does not depend on it.
 pub(crate) fn collapse_edges<V: Value>(
     n: usize,
+    edges: Vec<(u32, u32, V)>,
+    threads: usize,
+) -> Result<Vec<(u32, u32, V)>, RipserError> {
+    if threads > 1 {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| RipserError::ThreadPool(e.to_string()))?;
+        Ok(pool.install(|| collapse_in_pool(n, edges, threads)))
+    } else {
+        Ok(collapse_in_pool(n, edges, 1))
+    }
+}
+
+/// Smallest and largest batch of the parallel form.
+const MIN_BATCH: usize = 64;
+const MAX_BATCH: usize = 8192;
+
+fn collapse_in_pool<V: Value>(
+    n: usize,
     mut edges: Vec<(u32, u32, V)>,
+    threads: usize,
 ) -> Vec<(u32, u32, V)> {
     if n < 3 || edges.is_empty() {
         return edges;
     }
-    edges.sort_unstable_by(|a, b| {
+    let cmp = |a: &(u32, u32, V), b: &(u32, u32, V)| {
         a.2.key()
             .cmp(&b.2.key())
             .then(a.0.max(a.1).cmp(&b.0.max(b.1)))
             .then(a.0.min(a.1).cmp(&b.0.min(b.1)))
-    });
+    };
+    if threads > 1 {
+        edges.par_sort_unstable_by(cmp);
+    } else {
+        edges.sort_unstable_by(cmp);
+    }
+    edges.reverse();
     let words = n.div_ceil(64);
     let mut g = Graph {
         n,
@@ -181,39 +357,125 @@ pub(crate) fn collapse_edges<V: Value>(
         Graph::set(&mut g.unproc, words, a, b, true);
         Graph::set(&mut g.unproc, words, b, a, true);
     }
-    let mut s = Scratch {
-        nu: vec![0; words],
-        c: vec![0; words],
-        nw: vec![0; words],
-        time_v: vec![u64::MAX; n],
-        time_w: vec![u64::MAX; n],
-    };
+    let mut s = Scratch::new(n, words);
     let mut hint = vec![usize::MAX; n];
     let mut kept = Vec::new();
-    for &(a32, b32, d) in edges.iter().rev() {
+    let commit = |g: &mut Graph,
+                  hint: &mut [usize],
+                  (a32, b32, _): (u32, u32, V),
+                  d: Decision,
+                  kept: &mut Vec<(u32, u32, V)>| {
         let (a, b) = (a32 as usize, b32 as usize);
-        Graph::set(&mut g.unproc, words, a, b, false);
-        Graph::set(&mut g.unproc, words, b, a, false);
-        let mut t = d.key();
-        let survive_at = loop {
-            let h = if hint[a] < n { hint[a] } else { hint[b] };
-            match dominator(&g, &mut s, a, b, t, h) {
-                None => break Some(t),
-                Some(w) => {
-                    hint[a] = w;
-                    hint[b] = w;
-                    match domination_breaks(&g, &mut s, a, b, w, t) {
-                        Some(k) => t = k,
-                        None => break None,
-                    }
-                }
-            }
-        };
-        if let Some(k) = survive_at {
+        if let Some(w) = d.last_dominator {
+            hint[a] = w;
+            hint[b] = w;
+        }
+        if let Some(k) = d.survive_at {
             g.insert_proc(a, b, k);
             g.insert_proc(b, a, k);
             kept.push((a32, b32, V::from_key(k)));
         }
+    };
+    let hint_of = |hint: &[usize], a: usize, b: usize| {
+        if hint[a] < n { hint[a] } else { hint[b] }
+    };
+    if threads <= 1 {
+        for &e in &edges {
+            let (a, b) = (e.0 as usize, e.1 as usize);
+            Graph::set(&mut g.unproc, words, a, b, false);
+            Graph::set(&mut g.unproc, words, b, a, false);
+            let h = hint_of(&hint, a, b);
+            let Ok(d) = decide(&g, &mut s, a, b, e.2.key(), h, &Exact) else {
+                continue; // unreachable: `Exact` never refuses
+            };
+            commit(&mut g, &mut hint, e, d, &mut kept);
+        }
+        return kept;
+    }
+    // Parallel form: per-task scratch reused across batches; `first_pos[v]` is the position in
+    // the batch of the first edge at `v` (u32::MAX: none).
+    let tasks = threads * 4;
+    let mut scratches: Vec<Scratch> = (0..tasks).map(|_| Scratch::new(n, words)).collect();
+    let mut first_pos = vec![u32::MAX; n];
+    let mut head = vec![u32::MAX; n];
+    let mut touch: Vec<(u32, u32, u32)> = Vec::with_capacity(2 * MAX_BATCH);
+    let mut results: Vec<Option<Decision>> = Vec::new();
+    let mut batch = 256usize;
+    let mut start = 0usize;
+    while start < edges.len() {
+        let end = (start + batch).min(edges.len());
+        let chunk = &edges[start..end];
+        touch.clear();
+        for (i, &(a, b, _)) in chunk.iter().enumerate() {
+            for (v, other) in [(a, b), (b, a)] {
+                let v = v as usize;
+                if first_pos[v] == u32::MAX {
+                    first_pos[v] = i as u32;
+                }
+                touch.push((i as u32, other, head[v]));
+                head[v] = (touch.len() - 1) as u32;
+            }
+        }
+        results.clear();
+        results.resize(chunk.len(), None);
+        let per = chunk.len().div_ceil(tasks);
+        {
+            let (g_ro, hint_ro, fp, hd, tc) = (&g, &hint, &first_pos, &head, &touch);
+            scratches
+                .par_iter_mut()
+                .zip(results.par_chunks_mut(per))
+                .enumerate()
+                .for_each(|(task, (sc, out))| {
+                    for (off, slot) in out.iter_mut().enumerate() {
+                        let i = task * per + off;
+                        let (a, b, d) = chunk[i];
+                        let (a, b) = (a as usize, b as usize);
+                        if (fp[a] as usize) < i || (fp[b] as usize) < i {
+                            continue;
+                        }
+                        let guard = BatchGuard {
+                            i,
+                            first_pos: fp,
+                            head: hd,
+                            touch: tc,
+                        };
+                        let h = hint_of(hint_ro, a, b);
+                        *slot = decide(g_ro, sc, a, b, d.key(), h, &guard).ok();
+                    }
+                });
+        }
+        let mut redone = 0usize;
+        for (i, &e) in chunk.iter().enumerate() {
+            let (a, b) = (e.0 as usize, e.1 as usize);
+            Graph::set(&mut g.unproc, words, a, b, false);
+            Graph::set(&mut g.unproc, words, b, a, false);
+            let d = match results[i] {
+                Some(d) => d,
+                None => {
+                    redone += 1;
+                    let h = hint_of(&hint, a, b);
+                    let Ok(d) = decide(&g, &mut s, a, b, e.2.key(), h, &Exact) else {
+                        continue; // unreachable: `Exact` never refuses
+                    };
+                    d
+                }
+            };
+            commit(&mut g, &mut hint, e, d, &mut kept);
+        }
+        for &(a, b, _) in chunk {
+            for v in [a as usize, b as usize] {
+                first_pos[v] = u32::MAX;
+                head[v] = u32::MAX;
+            }
+        }
+        // Adapt the batch to the conflict rate (the result does not depend on it).
+        let len = end - start;
+        if redone * 8 > len {
+            batch = (batch / 2).max(MIN_BATCH);
+        } else if redone * 32 < len {
+            batch = (batch * 2).min(MAX_BATCH);
+        }
+        start = end;
     }
     kept
 }
@@ -234,7 +496,7 @@ mod tests {
                 k += 1.0;
             }
         }
-        let out = collapse_edges(6, edges.clone());
+        let out = collapse_edges(6, edges.clone(), 1).unwrap();
         assert!(out.len() < edges.len());
         assert!(out.len() >= 5);
     }
@@ -243,6 +505,46 @@ mod tests {
     fn square_is_kept() {
         // A 4-cycle has no dominated edge.
         let edges = vec![(1u32, 0u32, 1.0f64), (2, 1, 1.0), (3, 2, 1.0), (3, 0, 1.0)];
-        assert_eq!(collapse_edges(4, edges).len(), 4);
+        assert_eq!(collapse_edges(4, edges, 1).unwrap().len(), 4);
+    }
+
+    /// The batched parallel form commits exactly the sequential decisions: the kept edges (and
+    /// their times) are identical for every thread count, with ties and without.
+    #[test]
+    fn thread_count_invariance() {
+        use rand::{RngExt, SeedableRng};
+        for (seed, n, levels) in [(1u64, 40usize, 0u32), (2, 90, 4), (3, 120, 0), (4, 70, 2)] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            // Points in the unit square; edges up to 0.6, lengths rounded to `levels` values
+            // (ties) unless `levels` is 0.
+            let pts: Vec<(f64, f64)> = (0..n)
+                .map(|_| (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)))
+                .collect();
+            let mut edges = Vec::new();
+            for i in 1..n {
+                for j in 0..i {
+                    let d = ((pts[i].0 - pts[j].0).powi(2) + (pts[i].1 - pts[j].1).powi(2)).sqrt();
+                    if d < 0.6 {
+                        let d = if levels == 0 {
+                            d
+                        } else {
+                            (d * f64::from(levels)).floor()
+                        };
+                        edges.push((i as u32, j as u32, d));
+                    }
+                }
+            }
+            let seq = collapse_edges(n, edges.clone(), 1).unwrap();
+            assert!(
+                seq.len() < edges.len(),
+                "seed {seed}: {} of {}",
+                seq.len(),
+                edges.len()
+            );
+            for threads in [2, 3, 5] {
+                let par = collapse_edges(n, edges.clone(), threads).unwrap();
+                assert_eq!(par, seq, "seed {seed} threads {threads}");
+            }
+        }
     }
 }
