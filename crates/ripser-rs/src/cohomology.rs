@@ -10,6 +10,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
+use std::sync::{Mutex, MutexGuard};
 
 use rayon::prelude::*;
 
@@ -241,6 +242,15 @@ enum Outcome {
     Pivot(HeapItem),
     /// Reduced to zero: an essential class.
     Essential,
+}
+
+/// The calling pool thread's workspace.
+fn slot<'a, 'm>(slots: &'a [Mutex<Workspace<'m>>]) -> MutexGuard<'a, Workspace<'m>> {
+    let k = rayon::current_thread_index().unwrap_or(0) % slots.len().max(1);
+    match slots[k].lock() {
+        Ok(g) => g,
+        Err(poisoned) => poisoned.into_inner(),
+    }
 }
 
 /// Bytes of working heaps kept for conflicting columns in one block.
@@ -644,6 +654,11 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 r?;
             }
         } else {
+            // One workspace per pool thread, kept across blocks (each thread locks only its
+            // own; nothing parallel runs while it is held).
+            let slots: Vec<Mutex<Workspace>> = (0..rayon::current_num_threads())
+                .map(|_| Mutex::new(Workspace::new(meter)))
+                .collect();
             let mut start = 0usize;
             let mut block = 64usize;
             while start < cols.len() {
@@ -658,7 +673,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 // Reduces column `j` against the pivots known now: from scratch, or continuing
                 // its earlier state `old` (whose pivot another column has since claimed).
                 // Kept heaps are bounded per block (beyond, conflicts redo their column: slower,
-                // same result).
+                // same result); the budget returns when a kept heap is used or dropped.
                 let keep_budget = AtomicU64::new(KEEP_BYTES_PER_BLOCK);
                 let advance = |ws: &mut Workspace,
                                j: usize,
@@ -673,6 +688,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                             ws.cob_claim.release(meter);
                             ws.cob = BinaryHeap::from(fp.cob);
                             ws.cob_claim.grow_by_granted(fp.cob_bytes);
+                            keep_budget.fetch_add(fp.cob_bytes, AtomicOrdering::Relaxed);
                             meter.shrink(vec_bytes::<VEntry>(fp.v.len()));
                             let o =
                                 self.continue_column(ws, dim, cols, map_ro, store_ro, pv, &fp.v);
@@ -732,10 +748,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                     (start..end)
                         .into_par_iter()
                         .with_min_len(16)
-                        .map_init(
-                            || Workspace::new(meter),
-                            |ws, j| advance(ws, j, None, map_ro, store_ro),
-                        )
+                        .map(|j| advance(&mut slot(&slots), j, None, map_ro, store_ro))
                         .collect()
                 };
                 block_claim.grow_by_granted(first.iter().map(held).sum());
@@ -759,6 +772,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                             break;
                         }
                         let fp = std::mem::replace(&mut first[q], FirstPass::empty());
+                        keep_budget.fetch_add(fp.cob_bytes, AtomicOrdering::Relaxed);
                         record(start + q, outcome, &fp.v, map, map_claim, &mut pairs)?;
                         block_claim.hand_over(held(&fp));
                         meter.shrink(held(&fp));
@@ -789,12 +803,10 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                         std::mem::take(&mut todo)
                             .into_par_iter()
                             .with_max_len(1)
-                            .map_init(
-                                || Workspace::new(meter),
-                                |ws, (off, fp)| {
-                                    (off, advance(ws, start + off, Some(fp), map_ro, store_ro))
-                                },
-                            )
+                            .map(|(off, fp)| {
+                                let ws = &mut slot(&slots);
+                                (off, advance(ws, start + off, Some(fp), map_ro, store_ro))
+                            })
                             .collect()
                     };
                     for (off, fp) in done {
