@@ -9,8 +9,6 @@
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
-use std::sync::{Mutex, MutexGuard};
 
 use rayon::prelude::*;
 
@@ -150,8 +148,6 @@ struct Workspace<'m> {
     buf: Vec<HeapItem>,
     verts: Vec<usize>,
     v_out: Vec<VEntry>,
-    /// Whether the last column's coboundary was built (false: emergent pair found first).
-    materialized: bool,
     meter: &'m MemoryMeter,
     cob_claim: Claim,
     red_claim: Claim,
@@ -167,7 +163,6 @@ impl<'m> Workspace<'m> {
             buf: Vec::new(),
             verts: Vec::new(),
             v_out: Vec::new(),
-            materialized: false,
             meter,
             cob_claim: Claim::default(),
             red_claim: Claim::default(),
@@ -244,44 +239,11 @@ enum Outcome {
     Essential,
 }
 
-/// The calling pool thread's workspace.
-fn slot<'a, 'm>(slots: &'a [Mutex<Workspace<'m>>]) -> MutexGuard<'a, Workspace<'m>> {
-    let k = rayon::current_thread_index().unwrap_or(0) % slots.len().max(1);
-    match slots[k].lock() {
-        Ok(g) => g,
-        Err(poisoned) => poisoned.into_inner(),
-    }
-}
-
-/// Bytes of working heaps kept for conflicting columns in one block.
-const KEEP_BYTES_PER_BLOCK: u64 = 256 << 20;
-
-/// Columns after a conflict that are advanced together in one parallel retry round.
-const RETRY_WINDOW: usize = 4096;
-
 /// Result of the parallel first pass over one column (reduced against the pivots known at the
 /// start of the block).
 struct FirstPass {
     outcome: Result<Outcome, OverCap>,
     v: Vec<VEntry>,
-    /// The working coboundary (a valid binary heap, pivot on top) of a column paired by
-    /// reduction, so that a conflict continues the reduction instead of redoing it; empty for
-    /// emergent pairs and essential columns.
-    cob: Vec<HeapItem>,
-    /// Bytes claimed for `cob`.
-    cob_bytes: u64,
-}
-
-impl FirstPass {
-    /// A placeholder for a committed column.
-    fn empty() -> Self {
-        Self {
-            outcome: Ok(Outcome::Essential),
-            v: Vec::new(),
-            cob: Vec::new(),
-            cob_bytes: 0,
-        }
-    }
 }
 
 struct Reducer<'a, V: Value, C: Complex<V>> {
@@ -375,7 +337,6 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         ws.cob.clear();
         ws.red.clear();
         ws.buf.clear();
-        ws.materialized = false;
         // A simplex has at most n cofacets: the buffer never grows past this.
         ws.reserve_buf(self.n)?;
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
@@ -442,7 +403,6 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         if let Some(e) = emergent {
             return Ok(Err(e));
         }
-        ws.materialized = true;
         ws.reserve_cob(ws.buf.len())?;
         merge_into_heap(&mut ws.cob, &mut ws.buf);
         Ok(Ok(self.get_pivot(&mut ws.cob)))
@@ -533,41 +493,6 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         Ok(outcome)
     }
 
-    /// Continues the reduction of a column whose first pass (against fewer pivots) ended at
-    /// `pv`, which another column now owns: `ws.cob` is its working coboundary (pivot on top), `v`
-    /// its reduction column. Same result as [`Reducer::reduce_full`] against the current `map`.
-    #[allow(clippy::too_many_arguments)]
-    fn continue_column(
-        &self,
-        ws: &mut Workspace,
-        dim: usize,
-        cols: &[(u64, u64)],
-        map: &PivotMap,
-        store: &ColumnStore,
-        pv: HeapItem,
-        v: &[VEntry],
-    ) -> Result<Outcome, OverCap> {
-        ws.materialized = true;
-        ws.red.clear();
-        ws.reserve_red(v.len())?;
-        for e in v {
-            ws.red.push(HeapItem {
-                key: e.key,
-                idx: e.idx,
-                coef: e.coef,
-            });
-        }
-        let outcome = match self.reduce(ws, dim, cols, map, store, Some(pv))? {
-            Some(pv) => Outcome::Pivot(pv),
-            None => Outcome::Essential,
-        };
-        ws.v_out.clear();
-        if matches!(outcome, Outcome::Pivot(_)) || !ws.red.is_empty() {
-            self.drain_reduction(ws)?;
-        }
-        Ok(outcome)
-    }
-
     /// Reduces all columns of dimension `dim`; returns the outcome of each column and the
     /// reduction columns (for cocycles), and fills `map` with the pivots. Every structure that
     /// grows claims its bytes from `meter` first; a refusal stops the reduction.
@@ -654,11 +579,6 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 r?;
             }
         } else {
-            // One workspace per pool thread, kept across blocks (each thread locks only its
-            // own; nothing parallel runs while it is held).
-            let slots: Vec<Mutex<Workspace>> = (0..rayon::current_num_threads())
-                .map(|_| Mutex::new(Workspace::new(meter)))
-                .collect();
             let mut start = 0usize;
             let mut block = 64usize;
             while start < cols.len() {
@@ -670,151 +590,61 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 // The block's first-pass results (their reduction columns are claimed one by one).
                 let mut block_claim = Claim::default();
                 block_claim.set(meter, vec_bytes::<FirstPass>(end - start))?;
-                // Reduces column `j` against the pivots known now: from scratch, or continuing
-                // its earlier state `old` (whose pivot another column has since claimed).
-                // Kept heaps are bounded per block (beyond, conflicts redo their column: slower,
-                // same result); the budget returns when a kept heap is used or dropped.
-                let keep_budget = AtomicU64::new(KEEP_BYTES_PER_BLOCK);
-                let advance = |ws: &mut Workspace,
-                               j: usize,
-                               old: Option<FirstPass>,
-                               map_ro: &PivotMap,
-                               store_ro: &ColumnStore| {
-                    let (outcome, retry) = match old {
-                        Some(fp) if !fp.cob.is_empty() => {
-                            let Ok(Outcome::Pivot(pv)) = fp.outcome else {
-                                return fp;
-                            };
-                            ws.cob_claim.release(meter);
-                            ws.cob = BinaryHeap::from(fp.cob);
-                            ws.cob_claim.grow_by_granted(fp.cob_bytes);
-                            keep_budget.fetch_add(fp.cob_bytes, AtomicOrdering::Relaxed);
-                            meter.shrink(vec_bytes::<VEntry>(fp.v.len()));
-                            let o =
-                                self.continue_column(ws, dim, cols, map_ro, store_ro, pv, &fp.v);
-                            (o, true)
-                        }
-                        Some(fp) => {
-                            meter.shrink(vec_bytes::<VEntry>(fp.v.len()));
-                            let o = self.reduce_full(ws, dim, cols, j, map_ro, store_ro, adj_ro);
-                            (o, true)
-                        }
-                        None => (
-                            self.reduce_full(ws, dim, cols, j, map_ro, store_ro, adj_ro),
-                            false,
-                        ),
-                    };
-                    let v = if outcome.is_err() || ws.v_out.is_empty() {
-                        Vec::new()
-                    } else if meter.grow(vec_bytes::<VEntry>(ws.v_out.len())).is_err() {
-                        return FirstPass {
-                            outcome: Err(OverCap),
-                            v: Vec::new(),
-                            cob: Vec::new(),
-                            cob_bytes: 0,
-                        };
-                    } else {
-                        ws.v_out.clone()
-                    };
-                    // Keep the working coboundary (and its claim) for a possible conflict: after
-                    // a first pass only when columns were added (redoing the others only costs
-                    // their coboundary), always after a retry.
-                    let keep = ws.materialized
-                        && (retry || !ws.v_out.is_empty())
-                        && matches!(outcome, Ok(Outcome::Pivot(_)))
-                        && keep_budget
-                            .fetch_update(AtomicOrdering::Relaxed, AtomicOrdering::Relaxed, |b| {
-                                b.checked_sub(ws.cob_claim.bytes())
-                            })
-                            .is_ok();
-                    let (cob, cob_bytes) = if keep {
-                        (
-                            std::mem::take(&mut ws.cob).into_vec(),
-                            ws.cob_claim.hand_over_all(),
-                        )
-                    } else {
-                        (Vec::new(), 0)
-                    };
-                    FirstPass {
-                        outcome,
-                        v,
-                        cob,
-                        cob_bytes,
-                    }
-                };
-                let held = |fp: &FirstPass| vec_bytes::<VEntry>(fp.v.len()) + fp.cob_bytes;
-                let mut first: Vec<FirstPass> = {
-                    let (map_ro, store_ro): (&PivotMap, &ColumnStore) = (map, &pairs.store);
+                let first: Vec<FirstPass> = {
+                    let map_ro: &PivotMap = map;
+                    let store_ro = &pairs.store;
                     (start..end)
                         .into_par_iter()
                         .with_min_len(16)
-                        .map(|j| advance(&mut slot(&slots), j, None, map_ro, store_ro))
+                        .map_init(
+                            || Workspace::new(meter),
+                            |ws, j| {
+                                let outcome =
+                                    self.reduce_full(ws, dim, cols, j, map_ro, store_ro, adj_ro);
+                                let v = if outcome.is_err() || ws.v_out.is_empty() {
+                                    Vec::new()
+                                } else if meter.grow(vec_bytes::<VEntry>(ws.v_out.len())).is_err() {
+                                    return FirstPass {
+                                        outcome: Err(OverCap),
+                                        v: Vec::new(),
+                                    };
+                                } else {
+                                    ws.v_out.clone()
+                                };
+                                FirstPass { outcome, v }
+                            },
+                        )
                         .collect()
                 };
-                block_claim.grow_by_granted(first.iter().map(held).sum());
-                // Commit in order; at the first column whose pivot an earlier column claimed,
-                // advance every such column of the window in parallel against the pivots
-                // committed so far, and go on. Each commit is what the sequential reduction
-                // would do, so the result does not depend on the thread count.
+                let first_v_bytes: u64 =
+                    first.iter().map(|fp| vec_bytes::<VEntry>(fp.v.len())).sum();
+                block_claim.grow_by_granted(first_v_bytes);
+                if first.iter().any(|fp| fp.outcome.is_err()) {
+                    return Err(OverCap);
+                }
                 let mut redone = 0usize;
-                let mut q = 0usize;
-                let len = end - start;
-                let mut todo: Vec<(usize, FirstPass)> = Vec::new();
-                loop {
-                    while q < len {
-                        let outcome = match first[q].outcome {
-                            Err(OverCap) => return Err(OverCap),
-                            Ok(o) => o,
-                        };
-                        if let Outcome::Pivot(pv) = outcome
-                            && map.contains_key(&pv.idx)
-                        {
-                            break;
-                        }
-                        let fp = std::mem::replace(&mut first[q], FirstPass::empty());
-                        keep_budget.fetch_add(fp.cob_bytes, AtomicOrdering::Relaxed);
-                        record(start + q, outcome, &fp.v, map, map_claim, &mut pairs)?;
-                        block_claim.hand_over(held(&fp));
-                        meter.shrink(held(&fp));
-                        q += 1;
-                    }
-                    if q == len {
-                        break;
-                    }
-                    redone += 1;
-                    let (map_ro, store_ro): (&PivotMap, &ColumnStore) = (map, &pairs.store);
-                    let hi = (q + RETRY_WINDOW).min(len);
-                    todo.clear();
-                    for (off, fp) in first[q..hi].iter_mut().enumerate() {
-                        if let Ok(Outcome::Pivot(pv)) = fp.outcome
-                            && map_ro.contains_key(&pv.idx)
-                        {
-                            block_claim.hand_over(held(fp));
-                            todo.push((q + off, std::mem::replace(fp, FirstPass::empty())));
-                        }
-                    }
-                    let done: Vec<(usize, FirstPass)> = if todo.len() == 1 {
-                        let (off, fp) = todo.pop().unwrap_or((q, FirstPass::empty()));
-                        vec![(
-                            off,
-                            advance(&mut ws, start + off, Some(fp), map_ro, store_ro),
-                        )]
-                    } else {
-                        std::mem::take(&mut todo)
-                            .into_par_iter()
-                            .with_max_len(1)
-                            .map(|(off, fp)| {
-                                let ws = &mut slot(&slots);
-                                (off, advance(ws, start + off, Some(fp), map_ro, store_ro))
-                            })
-                            .collect()
+                for (off, fp) in first.into_iter().enumerate() {
+                    let j = start + off;
+                    let Ok(outcome) = fp.outcome else {
+                        return Err(OverCap);
                     };
-                    for (off, fp) in done {
-                        block_claim.grow_by_granted(held(&fp));
-                        first[off] = fp;
+                    if let Outcome::Pivot(pv) = outcome
+                        && map.contains_key(&pv.idx)
+                    {
+                        // Conflict: the pivot was claimed earlier in this block; redo.
+                        redone += 1;
+                        let outcome =
+                            self.reduce_full(&mut ws, dim, cols, j, map, &pairs.store, adj_ro)?;
+                        let v = std::mem::take(&mut ws.v_out);
+                        let r = record(j, outcome, &v, map, map_claim, &mut pairs);
+                        ws.v_out = v;
+                        r?;
+                    } else {
+                        record(j, outcome, &fp.v, map, map_claim, &mut pairs)?;
                     }
                 }
                 block_claim.release(meter);
+                let len = end - start;
                 start = end;
                 // Adapt the block size to the conflict rate (does not affect the result).
                 if redone * 8 > len {

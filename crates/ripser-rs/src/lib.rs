@@ -40,10 +40,8 @@
 //!
 //! Parallelism: [`RipsOptions::threads`] builds a local rayon pool. Columns are reduced in
 //! parallel blocks against the pivots known at the start of the block and committed in order;
-//! the columns whose pivot an earlier column of the block has taken are advanced together, in
-//! parallel rounds, from their kept state against the pivots committed so far. Every commit is
-//! the sequential algorithm's step, so the barcode and the cocycles are identical for every
-//! thread count. The edge collapse runs its domination tests in parallel batches against the
+//! a column whose pivot an earlier column of the block has taken is redone against the pivots
+//! committed so far, so the barcode and the cocycles are identical for every thread count. The edge collapse runs its domination tests in parallel batches against the
 //! graph at the start of the batch, refusing any test that would read what an earlier edge of
 //! the batch changes; results are committed in order and refused tests redone, so the collapsed
 //! graph is also independent of the thread count.

@@ -130,18 +130,6 @@ impl Claim {
         self.bytes += bytes;
     }
 
-    /// Gives up `bytes` of the claim without releasing them (they move to another claim).
-    #[inline]
-    pub(crate) fn hand_over(&mut self, bytes: u64) {
-        self.bytes = self.bytes.saturating_sub(bytes);
-    }
-
-    /// Gives up the whole claim without releasing it; returns its bytes.
-    #[inline]
-    pub(crate) fn hand_over_all(&mut self) -> u64 {
-        std::mem::take(&mut self.bytes)
-    }
-
     /// Bytes claimed.
     pub(crate) fn bytes(&self) -> u64 {
         self.bytes
