@@ -52,7 +52,8 @@ pub struct ClusterOptions {
     pub threshold: Option<f64>,
     /// Memory cap for each distance matrix in bytes (default 4 GiB).
     pub max_matrix_bytes: u64,
-    /// Cap on the persistent homology's estimated peak memory in bytes (default: ripser-rs's, 16 GiB).
+    /// Cap on the persistent homology's peak memory in bytes, counting the segment matrix that the pipeline
+    /// holds meanwhile (the engine gets the rest; default: ripser-rs's own cap, 16 GiB, for the engine alone).
     pub persistence_memory_cap_bytes: Option<u64>,
     /// Edge collapse before the persistent homology (ripser-rs `collapse`; same barcode, often much faster on
     /// trajectory data with many zero distances). Default `true`.
@@ -306,7 +307,8 @@ pub fn cluster_trajectories_observed(
         .threads(opts.n_threads)
         .collapse(opts.collapse);
     if let Some(cap) = opts.persistence_memory_cap_bytes {
-        rips = rips.memory_cap_bytes(cap);
+        let held = std::mem::size_of_val(seg.as_slice()) as u64;
+        rips = rips.memory_cap_bytes(cap.saturating_sub(held));
     }
     if let Some(th) = opts.threshold {
         rips = rips.threshold(th);

@@ -252,3 +252,31 @@ fn observer_sees_every_step_in_order() {
         ]
     );
 }
+
+/// A persistence memory cap too small for the segment matrix the pipeline holds gives a clear error, and a
+/// generous one changes nothing. (The pipeline now subtracts the held matrix before handing the cap to the
+/// engine; this test does not isolate that subtraction, it checks the error path and the result.)
+#[test]
+fn persistence_cap_counts_the_held_segment_matrix() {
+    let (n, t) = (12, 11);
+    let (data, _) = disk_dataset(n, t, 7, 0.0);
+    let traj = Trajectories::new(&data, n, t, 2).unwrap();
+    let segments = n * (t - 1);
+    let matrix_bytes = (segments * (segments - 1) / 2 * 4) as u64;
+    // A cap below the matrix alone leaves the engine nothing: a clear error, not an abort.
+    let tight = ClusterOptions {
+        persistence_memory_cap_bytes: Some(matrix_bytes / 2),
+        ..ClusterOptions::default()
+    };
+    let err = cluster_trajectories(&traj, &tight).unwrap_err().to_string();
+    assert!(err.contains("memory"), "{err}");
+    // A generous cap gives the uncapped result.
+    let roomy = ClusterOptions {
+        persistence_memory_cap_bytes: Some(matrix_bytes + (1 << 26)),
+        ..ClusterOptions::default()
+    };
+    let a = cluster_trajectories(&traj, &roomy).unwrap();
+    let b = cluster_trajectories(&traj, &ClusterOptions::default()).unwrap();
+    assert_eq!(a.labels, b.labels);
+    assert_eq!(a.h1, b.h1);
+}

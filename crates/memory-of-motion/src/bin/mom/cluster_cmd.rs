@@ -251,7 +251,12 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
         )));
     }
     opts.max_matrix_bytes = limit;
-    opts.persistence_memory_cap_bytes = Some(limit.saturating_sub(needed));
+    // The pipeline counts the segment matrix it holds (its real size, after any simplification) against
+    // this cap and gives ripser-rs the rest.
+    opts.persistence_memory_cap_bytes = Some(
+        limit
+            .saturating_sub(est.total_bytes.saturating_sub(est.segment_matrix_bytes) + input_bytes),
+    );
     let input = source.load()?;
     let read_s = t0.elapsed().as_secs_f64();
     let traj = Trajectories::new(&input.data, n, t, m)
