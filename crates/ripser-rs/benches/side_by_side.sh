@@ -2,6 +2,7 @@
 # Side-by-side benchmark of the ripser-rs CLI against its peers on the same inputs, in one run.
 #
 #   crates/ripser-rs/benches/side_by_side.sh INPUT_DIR OUT_DIR [NAME ...]
+#   crates/ripser-rs/benches/side_by_side.sh --table OUT_DIR      (markdown table of OUT_DIR/results.tsv)
 #
 # NAME is an input file name without extension: NAME.txt is a point cloud, NAME.ldm a
 # lower-distance matrix; names starting with sphere_ or torus_ run with --dim 2, all others
@@ -32,6 +33,42 @@
 #   MEM_LIMIT_KB  virtual memory limit per run (default 8388608 = 8 GiB)
 set -uo pipefail
 
+# table RESULTS.tsv: one markdown row per run; time ratios are peer CPU / ripser-rs CPU (for the
+# Python peers the CPU of the call itself, without interpreter start and input loading), memory
+# ratios peer peak RSS / ripser-rs peak RSS; "rs" is ripser-rs without, "rs-c" with --collapse.
+table() {
+    awk -F'\t' 'NR > 1 {
+        key = $1 SUBSEP $2
+        st[key] = $3; user[key] = $5; rss[key] = $6; cpu[key] = ($7 != "" ? $7 : $5)
+        agree[key] = ($8 ~ /^agree/ ? "yes" : ($8 == "" ? "" : "**NO**"))
+        if (!($1 in seen)) { seen[$1] = 1; order[++n] = $1 }
+        tools[$1] = tools[$1] " " $2
+    }
+    function ratio(a, b) { return (a == "" || b == "" || b + 0 == 0) ? "" : sprintf("%.2f", a / b) }
+    END {
+        print "| input | tool | status | CPU s | peak RSS MB | CPU / rs | CPU / rs-c | RSS / rs | RSS / rs-c | barcode = rs |"
+        print "|---|---|---|---:|---:|---:|---:|---:|---:|---|"
+        for (i = 1; i <= n; i++) {
+            name = order[i]; m = split(substr(tools[name], 2), ts, " ")
+            r = name SUBSEP "rs"; c = name SUBSEP "rs-collapse"
+            for (j = 1; j <= m; j++) {
+                k = name SUBSEP ts[j]
+                if (st[k] == "skipped") continue
+                t = (st[k] == "ok") ? sprintf("%.2f", cpu[k]) : ""
+                mb = (st[k] == "ok" && rss[k] != "") ? sprintf("%.0f", rss[k] / 1024) : ""
+                okr = (st[r] == "ok"); okc = (st[c] == "ok"); cr = sprintf("%.2f", cpu[r]); cc = sprintf("%.2f", cpu[c])
+                printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", name, ts[j], st[k], t, mb,
+                    okr ? ratio(t, cr) : "", okc ? ratio(t, cc) : "",
+                    okr && mb != "" ? ratio(rss[k], rss[r]) : "", okc && mb != "" ? ratio(rss[k], rss[c]) : "", agree[k]
+            }
+        }
+    }' "$1"
+}
+
+if [ "${1:-}" = "--table" ] && [ $# -eq 2 ]; then
+    table "$2/results.tsv"
+    exit 0
+fi
 if [ $# -lt 2 ]; then
     sed -n '2,/^set /p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'
     exit 2

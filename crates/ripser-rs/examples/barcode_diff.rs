@@ -12,8 +12,11 @@
 
 use std::process::ExitCode;
 
-/// Intervals per dimension, `(birth, death)`, `death` infinite for essential classes.
-type Bars = Vec<Vec<(f64, f64)>>;
+/// One interval `(birth, death)`, `death` infinite for essential classes.
+type Bar = (f64, f64);
+
+/// Intervals per dimension.
+type Bars = Vec<Vec<Bar>>;
 
 fn parse_value(s: &str) -> Option<f64> {
     let s = s.trim();
@@ -23,7 +26,7 @@ fn parse_value(s: &str) -> Option<f64> {
     s.parse().ok()
 }
 
-fn push(bars: &mut Bars, dim: usize, iv: (f64, f64)) {
+fn push(bars: &mut Bars, dim: usize, iv: Bar) {
     if bars.len() <= dim {
         bars.resize(dim + 1, Vec::new());
     }
@@ -73,10 +76,10 @@ fn close(x: f64, y: f64) -> bool {
 }
 
 /// Greedy tolerant matching of two multisets; returns the unmatched intervals of each side.
-fn unmatched(a: &[(f64, f64)], b: &[(f64, f64)]) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn unmatched(a: &[Bar], b: &[Bar]) -> (Vec<Bar>, Vec<Bar>) {
     let mut a = a.to_vec();
     let mut b = b.to_vec();
-    let key = |p: &(f64, f64), q: &(f64, f64)| p.0.total_cmp(&q.0).then(p.1.total_cmp(&q.1));
+    let key = |p: &Bar, q: &Bar| p.0.total_cmp(&q.0).then(p.1.total_cmp(&q.1));
     a.sort_by(key);
     b.sort_by(key);
     let mut used = vec![false; b.len()];
