@@ -26,6 +26,9 @@ struct Graph {
     unproc: Vec<u64>,
     /// Processed, surviving edges with their final time key, sorted by key.
     proc: Vec<Vec<(u64, usize)>>,
+    /// The processed, surviving edges as bit rows (whatever their time): with `unproc`, a superset of every
+    /// neighbourhood, for rejecting a dominator candidate without building its neighbourhood.
+    proc_bits: Vec<u64>,
 }
 
 impl Graph {
@@ -49,6 +52,32 @@ impl Graph {
         let list = &mut self.proc[u];
         let pos = list.partition_point(|&(kk, _)| kk <= k);
         list.insert(pos, (k, x));
+        Self::set(&mut self.proc_bits, self.words, u, x, true);
+    }
+
+    /// Whether every vertex of `c` (which may contain `w`) is `w` or a neighbour of `w` at time `t`.
+    /// Most candidates fail on a vertex that is no neighbour at any time: that is decided word by word
+    /// on the bit rows; only vertices joined to `w` by a processed edge need its time.
+    fn covers(&self, w: usize, t: u64, c: &[u64], nw: &mut [u64]) -> bool {
+        let row = w * self.words..(w + 1) * self.words;
+        let (unproc, proc_bits) = (&self.unproc[row.clone()], &self.proc_bits[row]);
+        let mut pending = false;
+        for (k, ((&ck, &uk), &pk)) in c.iter().zip(unproc).zip(proc_bits).enumerate() {
+            let mut missing = ck & !uk;
+            if k == w / 64 {
+                missing &= !(1 << (w % 64));
+            }
+            if missing & !pk != 0 {
+                return false;
+            }
+            pending |= missing != 0;
+        }
+        if !pending {
+            return true;
+        }
+        self.neighbourhood(w, t, nw);
+        nw[w / 64] |= 1 << (w % 64);
+        c.iter().zip(nw.iter()).all(|(&c, &nw)| c & !nw == 0)
     }
 
     /// Open neighbourhood of `u` at time `t` into `out`.
@@ -210,11 +239,7 @@ fn dominator<R: ReadGuard>(
     if !any || s.c.iter().all(|&x| x == 0) {
         return Ok(None);
     }
-    let covers = |g: &Graph, s: &mut Scratch, w: usize| -> bool {
-        g.neighbourhood(w, t, &mut s.nw);
-        s.nw[w / 64] |= 1 << (w % 64);
-        s.c.iter().zip(&s.nw).all(|(&c, &nw)| c & !nw == 0)
-    };
+    let covers = |g: &Graph, s: &mut Scratch, w: usize| -> bool { g.covers(w, t, &s.c, &mut s.nw) };
     if hint < g.n && s.c[hint / 64] >> (hint % 64) & 1 == 1 {
         if !guard.candidate_ok(hint, &s.c) {
             return Err(Conflict);
@@ -351,6 +376,7 @@ fn collapse_in_pool<V: Value>(
         words,
         unproc: vec![0; n * words],
         proc: vec![Vec::new(); n],
+        proc_bits: vec![0; n * words],
     };
     for &(a, b, _) in &edges {
         let (a, b) = (a as usize, b as usize);

@@ -21,6 +21,7 @@ pub struct RipsOptions {
     modulus: u32,
     threads: usize,
     collapse: bool,
+    parallel_collapse: bool,
     memory_cap_bytes: u64,
     cocycles: bool,
 }
@@ -41,6 +42,7 @@ impl RipsOptions {
             modulus: 2,
             threads: 1,
             collapse: false,
+            parallel_collapse: false,
             memory_cap_bytes: DEFAULT_MEMORY_CAP_BYTES,
             cocycles: false,
         }
@@ -68,6 +70,15 @@ impl RipsOptions {
     /// Run the Boissonnat–Pritam edge collapse before the reduction (same barcode, fewer edges).
     pub fn collapse(mut self, on: bool) -> Self {
         self.collapse = on;
+        self
+    }
+    /// Run the collapse's domination tests on the `threads` of the pool too (batches tested in parallel,
+    /// committed in order: the same kept edges for any thread count). Off by default: on the 2-vCPU
+    /// machine it was measured on, the batch synchronisation costs more than it saves (a 5000-segment
+    /// trajectory matrix: 10.0-10.4 s sequential, 11.6-12.2 s with 2 threads; `BENCHMARKS.md`). It may
+    /// pay with more cores.
+    pub fn parallel_collapse(mut self, on: bool) -> Self {
+        self.parallel_collapse = on;
         self
     }
     /// Memory cap in bytes: inputs whose up-front estimate exceeds it are refused
@@ -119,6 +130,11 @@ impl RipsOptions {
             modulus: self.modulus,
             threads: self.threads,
             collapse: self.collapse,
+            collapse_threads: if self.parallel_collapse {
+                self.threads
+            } else {
+                1
+            },
             memory_cap_bytes: self.memory_cap_bytes,
             cocycles: self.cocycles,
         })
@@ -133,6 +149,8 @@ pub(crate) struct CheckedOptions {
     pub modulus: u32,
     pub threads: usize,
     pub collapse: bool,
+    /// Threads of the collapse's domination tests (1 unless [`RipsOptions::parallel_collapse`]).
+    pub collapse_threads: usize,
     pub memory_cap_bytes: u64,
     pub cocycles: bool,
 }

@@ -274,7 +274,7 @@ fn run_dense<V: Value>(
         }
         drop(lower);
         let edges = if opts.collapse {
-            collapse_edges(n, edges, opts.threads)?
+            collapse_edges(n, edges, opts.collapse_threads)?
         } else {
             edges
         };
@@ -471,7 +471,7 @@ fn run_sparse<V: Value>(
             (kept.len() as u64 * 16 + n as u64 * 80).saturating_add(bits),
         )?;
         drop(edges);
-        let kept = collapse_edges(n, kept, opts.threads)?;
+        let kept = collapse_edges(n, kept, opts.collapse_threads)?;
         let graph =
             SparseGraph::from_edges(n, kept.iter().map(|&(i, j, d)| (i as usize, j as usize, d)));
         let no_collapse = CheckedOptions {

@@ -215,8 +215,9 @@ proptest! {
     fn collapse_preserves_barcode((n, lower) in input(), max_dim in 0usize..=2) {
         let dims = if n >= 2 { max_dim.min(n - 2) } else { 0 };
         let base = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims)).unwrap();
-        for threads in [1usize, 2] {
-            let got = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims).collapse(true).threads(threads)).unwrap();
+        for (threads, parallel) in [(1usize, false), (2, false), (2, true), (3, true)] {
+            let opts = RipsOptions::new().max_dim(dims).collapse(true).parallel_collapse(parallel).threads(threads);
+            let got = rips_lower_f64(n, &lower, &opts).unwrap();
             prop_assert_eq!(sorted(&got, dims), sorted(&base, dims));
         }
     }
