@@ -24,6 +24,8 @@ pub struct ReportSettings {
     pub threads: usize,
     /// Edge collapse pre-pass.
     pub collapse: bool,
+    /// Collapse tests on the `threads` too ([`RipsOptions::parallel_collapse`]).
+    pub parallel_collapse: bool,
     /// Memory cap in bytes ([`RipsOptions::memory_cap_bytes`]).
     pub memory_cap_bytes: u64,
 }
@@ -37,6 +39,7 @@ impl Default for ReportSettings {
             modulus: 2,
             threads: 1,
             collapse: false,
+            parallel_collapse: false,
             memory_cap_bytes: crate::options::DEFAULT_MEMORY_CAP_BYTES,
         }
     }
@@ -68,6 +71,7 @@ pub fn ripser_report(
         .modulus(s.modulus)
         .threads(s.threads)
         .collapse(s.collapse)
+        .parallel_collapse(s.parallel_collapse)
         .memory_cap_bytes(s.memory_cap_bytes);
     let n;
     let bars = match input {

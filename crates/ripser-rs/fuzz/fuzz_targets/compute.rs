@@ -56,6 +56,8 @@ fn check(run: impl Fn(&RipsOptions) -> Result<Barcodes, RipserError>, opts: &Rip
     let three = run(&opts.clone().threads(3));
     assert_eq!(one, three, "result depends on the thread count");
     let collapsed = run(&opts.clone().collapse(true));
+    let parallel = run(&opts.clone().collapse(true).parallel_collapse(true).threads(3));
+    assert_eq!(collapsed, parallel, "the parallel collapse changed the result");
     match (&one, &collapsed) {
         (Ok(a), Ok(b)) => assert_eq!(sorted(a), sorted(b), "edge collapse changed the barcode"),
         (Err(_), Err(_)) => {}

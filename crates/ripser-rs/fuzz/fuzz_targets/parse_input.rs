@@ -60,6 +60,8 @@ fuzz_target!(|data: &[u8]| {
         modulus: MODULI[byte(2) as usize % MODULI.len()],
         threads: 1 + usize::from(flags & 0x08 != 0),
         collapse: flags & 0x04 != 0,
+        parallel_collapse: flags & 0x80 != 0,
+        ..ReportSettings::default()
     };
     let result = ripser_report(&parsed, &settings);
     let bad_threshold = settings.threshold.is_some_and(|t| t.is_nan() || t < 0.0);

@@ -45,6 +45,10 @@ struct Args {
     /// Edge-collapse pre-pass (same barcode, different print order).
     #[arg(long)]
     collapse: bool,
+    /// With --collapse: run its domination tests on the --threads too (same result; measured
+    /// slower than the sequential collapse on 2 vCPUs).
+    #[arg(long)]
+    parallel_collapse: bool,
     /// Memory cap in MiB (default 16384): refuse inputs estimated above it and stop the
     /// reduction (exit code 1) as soon as its memory would exceed it.
     #[arg(long, value_name = "MB")]
@@ -107,6 +111,7 @@ fn run(args: &Args) -> Result<String, String> {
         modulus: args.modulus,
         threads: args.threads,
         collapse: args.collapse,
+        parallel_collapse: args.parallel_collapse,
         memory_cap_bytes: args
             .memory_cap_mb
             .map_or(ripser_rs::DEFAULT_MEMORY_CAP_BYTES, |mb| {
