@@ -7,9 +7,6 @@
 //! Columns are processed in the reverse order (diameter descending, index ascending); the pivot of
 //! a coboundary column is its entry that comes first in the filtration.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
 use rayon::prelude::*;
 
 use crate::adjacency_bits::{AdjacencyBits, MAX_BITS_VERTICES};
@@ -17,10 +14,12 @@ use crate::barcodes::{Cocycle, CocycleEntry, Interval};
 use crate::binomial::BinomialTable;
 use crate::complex::{Complex, IndexCursor};
 use crate::error::RipserError;
+use crate::heap_entry::HeapEntry;
 use crate::memory_meter::{
     Claim, MemoryMeter, OverCap, grown_capacity, map_bytes, map_bytes_after_insert, vec_bytes,
 };
 use crate::pivot_map::{PivotMap, pack_pivot, pivot_map_with_capacity, unpack_pivot};
+use crate::quaternary_heap::QuaternaryHeap;
 use crate::union_find::UnionFind;
 use crate::value::Value;
 
@@ -41,33 +40,6 @@ pub(crate) struct Params<V> {
 pub(crate) struct RawBarcodes {
     pub dims: Vec<Vec<Interval>>,
     pub cocycles: Option<Vec<Vec<Cocycle>>>,
-}
-
-/// A coboundary entry in a heap: pops the filtration-first entry (smallest diameter, then largest
-/// index) first.
-#[derive(Clone, Copy, Debug)]
-struct HeapItem {
-    key: u64,
-    idx: u64,
-    coef: u32,
-}
-
-impl PartialEq for HeapItem {
-    fn eq(&self, o: &Self) -> bool {
-        self.key == o.key && self.idx == o.idx
-    }
-}
-impl Eq for HeapItem {}
-impl PartialOrd for HeapItem {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for HeapItem {
-    #[inline]
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.key.cmp(&self.key).then(self.idx.cmp(&o.idx))
-    }
 }
 
 /// A stored simplex of a reduction-matrix column.
@@ -142,10 +114,10 @@ impl ColumnStore {
 
 /// Per-thread scratch space. Its heaps and buffers claim their capacity from the meter before
 /// they grow and give it back when the workspace is dropped.
-struct Workspace<'m> {
-    cob: BinaryHeap<HeapItem>,
-    red: BinaryHeap<HeapItem>,
-    buf: Vec<HeapItem>,
+struct Workspace<'m, E: HeapEntry> {
+    cob: QuaternaryHeap<E>,
+    red: QuaternaryHeap<E>,
+    buf: Vec<E>,
     verts: Vec<usize>,
     v_out: Vec<VEntry>,
     meter: &'m MemoryMeter,
@@ -155,11 +127,11 @@ struct Workspace<'m> {
     v_out_claim: Claim,
 }
 
-impl<'m> Workspace<'m> {
+impl<'m, E: HeapEntry> Workspace<'m, E> {
     fn new(meter: &'m MemoryMeter) -> Self {
         Self {
-            cob: BinaryHeap::new(),
-            red: BinaryHeap::new(),
+            cob: QuaternaryHeap::new(E::new(0, 0, 0)),
+            red: QuaternaryHeap::new(E::new(0, 0, 0)),
             buf: Vec::new(),
             verts: Vec::new(),
             v_out: Vec::new(),
@@ -178,8 +150,8 @@ impl<'m> Workspace<'m> {
         if need > self.cob.capacity() {
             let cap = grown_capacity(self.cob.capacity(), need);
             self.cob_claim
-                .at_least(self.meter, vec_bytes::<HeapItem>(cap))?;
-            self.cob.reserve(k);
+                .at_least(self.meter, QuaternaryHeap::<E>::bytes_for(cap))?;
+            self.cob.reserve_total(cap);
         }
         Ok(())
     }
@@ -191,8 +163,8 @@ impl<'m> Workspace<'m> {
         if need > self.red.capacity() {
             let cap = grown_capacity(self.red.capacity(), need);
             self.red_claim
-                .at_least(self.meter, vec_bytes::<HeapItem>(cap))?;
-            self.red.reserve(k);
+                .at_least(self.meter, QuaternaryHeap::<E>::bytes_for(cap))?;
+            self.red.reserve_total(cap);
         }
         Ok(())
     }
@@ -201,8 +173,7 @@ impl<'m> Workspace<'m> {
     #[inline]
     fn reserve_buf(&mut self, n: usize) -> Result<(), OverCap> {
         if n > self.buf.capacity() {
-            self.buf_claim
-                .at_least(self.meter, vec_bytes::<HeapItem>(n))?;
+            self.buf_claim.at_least(self.meter, vec_bytes::<E>(n))?;
             self.buf.reserve_exact(n - self.buf.len());
         }
         Ok(())
@@ -221,7 +192,7 @@ impl<'m> Workspace<'m> {
     }
 }
 
-impl Drop for Workspace<'_> {
+impl<E: HeapEntry> Drop for Workspace<'_, E> {
     fn drop(&mut self) {
         self.cob_claim.release(self.meter);
         self.red_claim.release(self.meter);
@@ -232,17 +203,17 @@ impl Drop for Workspace<'_> {
 
 /// How a column ended.
 #[derive(Clone, Copy, Debug)]
-enum Outcome {
+enum Outcome<E> {
     /// Paired with the given pivot.
-    Pivot(HeapItem),
+    Pivot(E),
     /// Reduced to zero: an essential class.
     Essential,
 }
 
 /// Result of the parallel first pass over one column (reduced against the pivots known at the
 /// start of the block).
-struct FirstPass {
-    outcome: Result<Outcome, OverCap>,
+struct FirstPass<E> {
+    outcome: Result<Outcome<E>, OverCap>,
     v: Vec<VEntry>,
 }
 
@@ -264,24 +235,29 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
 
     /// Pops entries until a nonzero combined entry is found (the pivot), which is removed.
     #[inline]
-    fn pop_pivot(&self, heap: &mut BinaryHeap<HeapItem>) -> Option<HeapItem> {
-        while let Some(mut top) = heap.pop() {
+    fn pop_pivot(&self, heap: &mut QuaternaryHeap<V::Entry>) -> Option<V::Entry> {
+        while let Some(top) = heap.pop() {
+            // Coefficients are reduced (< p < 2^16), so the running sum stays below 2p.
+            let mut coef = top.coef();
             while let Some(nx) = heap.peek() {
-                if nx.idx != top.idx {
+                if nx.idx() != top.idx() {
                     break;
                 }
-                top.coef = ((top.coef as u64 + nx.coef as u64) % self.p as u64) as u32;
+                coef += nx.coef();
+                if coef >= self.p {
+                    coef -= self.p;
+                }
                 heap.pop();
             }
-            if top.coef != 0 {
-                return Some(top);
+            if coef != 0 {
+                return Some(top.with_coef(coef));
             }
         }
         None
     }
 
     #[inline]
-    fn get_pivot(&self, heap: &mut BinaryHeap<HeapItem>) -> Option<HeapItem> {
+    fn get_pivot(&self, heap: &mut QuaternaryHeap<V::Entry>) -> Option<V::Entry> {
         let p = self.pop_pivot(heap);
         if let Some(e) = p {
             heap.push(e);
@@ -292,7 +268,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     /// Pushes `coef * coboundary(simplex)` onto the working coboundary.
     fn add_simplex_coboundary(
         &self,
-        ws: &mut Workspace,
+        ws: &mut Workspace<V::Entry>,
         key: u64,
         idx: u64,
         coef: u32,
@@ -310,16 +286,12 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             self.binom,
             false,
             |d, i, odd| {
-                buf.push(HeapItem {
-                    key: d.key(),
-                    idx: i,
-                    coef: if odd { neg } else { coef },
-                });
+                buf.push(V::Entry::new(d.key(), i, if odd { neg } else { coef }));
                 true
             },
         );
         ws.reserve_cob(ws.buf.len())?;
-        merge_into_heap(&mut ws.cob, &mut ws.buf);
+        ws.cob.append(&mut ws.buf);
         Ok(())
     }
 
@@ -327,13 +299,13 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     /// emergent pair (coboundary not materialised), `Ok(pivot)` otherwise.
     fn init_column(
         &self,
-        ws: &mut Workspace,
+        ws: &mut Workspace<V::Entry>,
         key: u64,
         idx: u64,
         dim: usize,
         map: &PivotMap,
         adj: Option<&AdjacencyBits>,
-    ) -> Result<Result<Option<HeapItem>, HeapItem>, OverCap> {
+    ) -> Result<Result<Option<V::Entry>, V::Entry>, OverCap> {
         ws.cob.clear();
         ws.red.clear();
         ws.buf.clear();
@@ -364,11 +336,11 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 cur.advance(verts, j, self.binom);
                 let ci = cur.index(j, dim, self.binom);
                 if !map.contains_key(&ci) {
-                    return Ok(Err(HeapItem {
+                    return Ok(Err(V::Entry::new(
                         key,
-                        idx: ci,
-                        coef: if cur.t % 2 == 1 { self.p - 1 } else { 1 },
-                    }));
+                        ci,
+                        if cur.t % 2 == 1 { self.p - 1 } else { 1 },
+                    )));
                 }
             }
             check_emergent = false;
@@ -384,12 +356,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             self.binom,
             false,
             |d, i, odd| {
-                let item = HeapItem {
-                    key: d.key(),
-                    idx: i,
-                    coef: if odd { p - 1 } else { 1 },
-                };
-                if check_emergent && item.key == key {
+                let k = d.key();
+                let item = V::Entry::new(k, i, if odd { p - 1 } else { 1 });
+                if check_emergent && k == key {
                     if !map.contains_key(&i) {
                         emergent = Some(item);
                         return false;
@@ -404,43 +373,36 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             return Ok(Err(e));
         }
         ws.reserve_cob(ws.buf.len())?;
-        merge_into_heap(&mut ws.cob, &mut ws.buf);
+        ws.cob.append(&mut ws.buf);
         Ok(Ok(self.get_pivot(&mut ws.cob)))
     }
 
     /// Adds columns from `map` until the pivot is not in `map` (or the column is zero).
     fn reduce(
         &self,
-        ws: &mut Workspace,
+        ws: &mut Workspace<V::Entry>,
         dim: usize,
         cols: &[(u64, u64)],
         map: &PivotMap,
         store: &ColumnStore,
-        mut pivot: Option<HeapItem>,
-    ) -> Result<Option<HeapItem>, OverCap> {
+        mut pivot: Option<V::Entry>,
+    ) -> Result<Option<V::Entry>, OverCap> {
         while let Some(pv) = pivot {
-            let Some(&packed) = map.get(&pv.idx) else {
+            let Some(&packed) = map.get(&pv.idx()) else {
                 return Ok(Some(pv));
             };
             let (k, ck) = unpack_pivot(packed);
-            let factor = self
-                .neg(((pv.coef as u64 * self.inverse[ck as usize] as u64) % self.p as u64) as u32);
+            let factor = self.neg(
+                ((pv.coef() as u64 * self.inverse[ck as usize] as u64) % self.p as u64) as u32,
+            );
             let (kk, ki) = cols[k];
             let stored = store.column(k);
             ws.reserve_red(stored.len() + 1)?;
-            ws.red.push(HeapItem {
-                key: kk,
-                idx: ki,
-                coef: factor,
-            });
+            ws.red.push(V::Entry::new(kk, ki, factor));
             self.add_simplex_coboundary(ws, kk, ki, factor, dim)?;
             for e in stored {
                 let c = ((e.coef as u64 * factor as u64) % self.p as u64) as u32;
-                ws.red.push(HeapItem {
-                    key: e.key,
-                    idx: e.idx,
-                    coef: c,
-                });
+                ws.red.push(V::Entry::new(e.key, e.idx, c));
                 self.add_simplex_coboundary(ws, e.key, e.idx, c, dim)?;
             }
             pivot = self.get_pivot(&mut ws.cob);
@@ -449,14 +411,14 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     }
 
     /// Drains the working reduction column into `ws.v_out` (combined, nonzero entries).
-    fn drain_reduction(&self, ws: &mut Workspace) -> Result<(), OverCap> {
+    fn drain_reduction(&self, ws: &mut Workspace<V::Entry>) -> Result<(), OverCap> {
         ws.v_out.clear();
         ws.reserve_v_out(ws.red.len())?;
         while let Some(e) = self.pop_pivot(&mut ws.red) {
             ws.v_out.push(VEntry {
-                key: e.key,
-                idx: e.idx,
-                coef: e.coef,
+                key: e.key(),
+                idx: e.idx(),
+                coef: e.coef(),
             });
         }
         Ok(())
@@ -466,14 +428,14 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     #[allow(clippy::too_many_arguments)]
     fn reduce_full(
         &self,
-        ws: &mut Workspace,
+        ws: &mut Workspace<V::Entry>,
         dim: usize,
         cols: &[(u64, u64)],
         j: usize,
         map: &PivotMap,
         store: &ColumnStore,
         adj: Option<&AdjacencyBits>,
-    ) -> Result<Outcome, OverCap> {
+    ) -> Result<Outcome<V::Entry>, OverCap> {
         let (key, idx) = cols[j];
         let outcome = match self.init_column(ws, key, idx, dim, map, adj)? {
             Err(e) => Outcome::Pivot(e),
@@ -523,7 +485,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         let mut ws = Workspace::new(meter);
         // Records a column's outcome (the pivot must not be in `map` yet).
         let record = |j: usize,
-                      outcome: Outcome,
+                      outcome: Outcome<V::Entry>,
                       v: &[VEntry],
                       map: &mut PivotMap,
                       map_claim: &mut Claim,
@@ -545,9 +507,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                         )?;
                     }
                     pairs.store.push_column(j, v, meter)?;
-                    map.insert(pv.idx, pack_pivot(j, pv.coef));
-                    if pv.key > cols[j].0 {
-                        pairs.outcomes.push((j, pv.key));
+                    map.insert(pv.idx(), pack_pivot(j, pv.coef()));
+                    if pv.key() > cols[j].0 {
+                        pairs.outcomes.push((j, pv.key()));
                     }
                 }
                 Outcome::Essential => {
@@ -589,8 +551,8 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 let adj_ro = adj.as_ref();
                 // The block's first-pass results (their reduction columns are claimed one by one).
                 let mut block_claim = Claim::default();
-                block_claim.set(meter, vec_bytes::<FirstPass>(end - start))?;
-                let first: Vec<FirstPass> = {
+                block_claim.set(meter, vec_bytes::<FirstPass<V::Entry>>(end - start))?;
+                let first: Vec<FirstPass<V::Entry>> = {
                     let map_ro: &PivotMap = map;
                     let store_ro = &pairs.store;
                     (start..end)
@@ -629,7 +591,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                         return Err(OverCap);
                     };
                     if let Outcome::Pivot(pv) = outcome
-                        && map.contains_key(&pv.idx)
+                        && map.contains_key(&pv.idx())
                     {
                         // Conflict: the pivot was claimed earlier in this block; redo.
                         redone += 1;
@@ -675,22 +637,6 @@ impl Pairs {
     fn release(&mut self, meter: &MemoryMeter) {
         self.store.release(meter);
         self.claim.release(meter);
-    }
-}
-
-/// Moves `buf` into `heap`: one heapify when that is cheaper than pushing one by one.
-fn merge_into_heap(heap: &mut BinaryHeap<HeapItem>, buf: &mut Vec<HeapItem>) {
-    let k = buf.len();
-    let total = heap.len() + k;
-    let log = (usize::BITS - total.leading_zeros()) as usize;
-    if k * log > 2 * total {
-        let mut v = std::mem::take(heap).into_vec();
-        v.append(buf);
-        *heap = BinaryHeap::from(v);
-    } else {
-        for x in buf.drain(..) {
-            heap.push(x);
-        }
     }
 }
 

@@ -8,6 +8,8 @@ pub(crate) trait Value:
     const ZERO: Self;
     /// Positive infinity.
     const INFINITY: Self;
+    /// The working-heap entry for keys of this type (16 bytes for `f32`).
+    type Entry: crate::heap_entry::HeapEntry;
     /// Widening to `f64`.
     fn to_f64(self) -> f64;
     /// A key whose integer order equals the numeric order on non-negative non-NaN values
@@ -25,6 +27,7 @@ pub(crate) trait Value:
 }
 
 impl Value for f32 {
+    type Entry = crate::heap_entry::Packed32;
     const ZERO: Self = 0.0;
     const INFINITY: Self = f32::INFINITY;
     #[inline]
@@ -46,6 +49,7 @@ impl Value for f32 {
 }
 
 impl Value for f64 {
+    type Entry = crate::heap_entry::Wide;
     const ZERO: Self = 0.0;
     const INFINITY: Self = f64::INFINITY;
     #[inline]
