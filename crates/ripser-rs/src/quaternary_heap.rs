@@ -1,48 +1,52 @@
-//! A 4-ary max-heap whose sibling groups each fill one 64-byte line.
+//! A 4-ary max-heap whose sibling groups each fill one 64-byte cache line.
 //!
 //! The working coboundary of a hard column holds millions of entries, far beyond the caches, and
 //! each pop walks a root-to-leaf path whose every step waits on a memory load. A binary heap takes
-//! `log2 n` such dependent loads; this heap takes `log4 n` (half as many), and the four children of
-//! a node sit in one aligned line, so each step costs a single cache miss.
+//! `log2 n` such dependent loads; this heap takes `log4 n` (half as many), the four children of a
+//! node sit in one line (for 16-byte elements), so each step costs a single cache miss, and each
+//! step starts the loads of the next level's four candidate lines before comparing.
 //!
-//! Layout: logical node `i` (root 0) has children `4i+1 ..= 4i+4`; node `i` is stored at flat slot
-//! `i + 3`, so the children of node `i` are exactly the four slots of line `i + 1`.
+//! Layout: logical node `i` (root 0) has children `4i+1 ..= 4i+4` and is stored at `data[pad + i]`,
+//! where `pad < 4` is chosen from the buffer's address so that `data[pad + 4i + 1]` starts a line.
+//! The buffer is a plain `Vec`, so growing it can use the allocator's in-place `realloc` (no
+//! transient second copy); if the address moves to another offset the elements are shifted.
 //!
 //! For a total order with no two distinct elements comparing equal, the sequence of popped
 //! elements is the sorted order, the same as any other priority queue's.
 
-/// Four heap slots, aligned to a cache line.
-#[derive(Clone, Copy, Debug)]
-#[repr(align(64))]
-struct Line<E>([E; 4]);
-
 /// A max-heap with four children per node (see the module doc).
 #[derive(Debug, Clone)]
 pub(crate) struct QuaternaryHeap<E> {
-    lines: Vec<Line<E>>,
+    /// `pad` filler slots, then the `len` elements.
+    data: Vec<E>,
+    pad: usize,
     len: usize,
     fill: E,
 }
 
-/// Lines needed to hold `n` elements.
+/// Elements per 64-byte line for `E` when it divides a line exactly (else 0: no alignment).
 #[inline]
-fn lines_for(n: usize) -> usize {
-    (n + 3).div_ceil(4).max(1)
+fn per_line<E>() -> usize {
+    match std::mem::size_of::<E>() {
+        16 => 4,
+        _ => 0,
+    }
 }
 
 impl<E: Copy + Ord> QuaternaryHeap<E> {
-    /// An empty heap; `fill` only initialises unused slots.
+    /// An empty heap; `fill` only initialises the padding slots.
     pub(crate) fn new(fill: E) -> Self {
         Self {
-            lines: Vec::new(),
+            data: Vec::new(),
+            pad: 0,
             len: 0,
             fill,
         }
     }
 
-    /// Heap bytes of a heap with room for `cap` elements.
+    /// Heap bytes of a heap with room for `cap` elements (three more for the padding).
     pub(crate) fn bytes_for(cap: usize) -> u64 {
-        (lines_for(cap) as u64).saturating_mul(std::mem::size_of::<Line<E>>() as u64)
+        (cap.saturating_add(3) as u64).saturating_mul(std::mem::size_of::<E>() as u64)
     }
 
     /// Number of elements.
@@ -57,80 +61,120 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
         self.len == 0
     }
 
-    /// Elements the heap holds without reallocating.
+    /// Elements the heap surely holds without reallocating.
     #[inline]
     pub(crate) fn capacity(&self) -> usize {
-        (self.lines.capacity() * 4).saturating_sub(3)
+        self.data.capacity().saturating_sub(3)
     }
 
     /// Removes all elements (keeps the allocation).
     #[inline]
     pub(crate) fn clear(&mut self) {
-        self.lines.clear();
+        self.data.truncate(self.pad);
         self.len = 0;
     }
 
-    /// Makes the capacity at least `cap` elements (exactly that many lines if it grows).
+    /// The padding that puts the children of the root at the start of a line.
+    fn wanted_pad(&self) -> usize {
+        let k = per_line::<E>();
+        if k == 0 {
+            return 0;
+        }
+        let slot = self.data.as_ptr() as usize / std::mem::size_of::<E>();
+        (k - (slot + 1) % k) % k
+    }
+
+    /// Makes the capacity at least `cap` elements (exactly that, plus the padding, if it grows).
     pub(crate) fn reserve_total(&mut self, cap: usize) {
-        let want = lines_for(cap);
-        if want > self.lines.capacity() {
-            self.lines.reserve_exact(want - self.lines.len());
+        if cap <= self.capacity() && !self.data.is_empty() {
+            return;
+        }
+        let want = cap + 3;
+        if want > self.data.capacity() {
+            self.data.reserve_exact(want - self.data.len());
+        }
+        let pad = self.wanted_pad();
+        if pad != self.pad {
+            let (old, len) = (self.pad, self.len);
+            if pad > old {
+                self.data.resize(pad + len, self.fill);
+                self.data.copy_within(old..old + len, pad);
+            } else {
+                self.data.copy_within(old..old + len, pad);
+                self.data.truncate(pad + len);
+            }
+            self.pad = pad;
+        } else if self.data.len() < pad {
+            self.data.resize(pad, self.fill);
         }
     }
 
     #[inline]
-    fn get(&self, flat: usize) -> E {
-        self.lines[flat >> 2].0[flat & 3]
+    fn get(&self, i: usize) -> E {
+        self.data[self.pad + i]
     }
 
     #[inline]
-    fn set(&mut self, flat: usize, e: E) {
-        self.lines[flat >> 2].0[flat & 3] = e;
+    fn set(&mut self, i: usize, e: E) {
+        self.data[self.pad + i] = e;
     }
 
     /// Appends `e` at the end without restoring the heap order.
     #[inline]
     fn push_raw(&mut self, e: E) {
-        let flat = self.len + 3;
-        if flat >> 2 >= self.lines.len() {
-            self.lines.push(Line([self.fill; 4]));
+        if self.data.len() < self.pad {
+            self.data.resize(self.pad, self.fill);
         }
-        self.set(flat, e);
+        self.data.push(e);
         self.len += 1;
     }
 
-    /// Moves `e` up from the hole at logical position `i` and stores it.
+    /// Moves `e` up from the hole at position `i` and stores it.
     #[inline]
     fn sift_up(&mut self, mut i: usize, e: E) {
         while i > 0 {
             let p = (i - 1) >> 2;
-            let pe = self.get(p + 3);
+            let pe = self.get(p);
             if pe >= e {
                 break;
             }
-            self.set(i + 3, pe);
+            self.set(i, pe);
             i = p;
         }
-        self.set(i + 3, e);
+        self.set(i, e);
     }
 
-    /// The largest child of node `i` and its logical position (`i` must have a child).
+    /// The largest child of node `i` and its position (`i` must have a child).
     #[inline]
     fn max_child(&self, i: usize) -> (E, usize) {
         let c = 4 * i + 1;
-        let l = &self.lines[i + 1].0;
         if c + 3 < self.len {
+            let l = &self.data[self.pad + c..self.pad + c + 4];
             let (a, ia) = if l[1] > l[0] { (l[1], 1) } else { (l[0], 0) };
             let (b, ib) = if l[3] > l[2] { (l[3], 3) } else { (l[2], 2) };
             if b > a { (b, c + ib) } else { (a, c + ia) }
         } else {
+            let l = &self.data[self.pad + c..self.pad + self.len];
             let mut best = (l[0], c);
-            for (s, &x) in l.iter().enumerate().take(self.len - c).skip(1) {
+            for (s, &x) in l.iter().enumerate().skip(1) {
                 if x > best.0 {
                     best = (x, c + s);
                 }
             }
             best
+        }
+    }
+
+    /// Starts the loads of the four lines holding the grandchildren of node `i` (positions
+    /// `16i+5 ..= 16i+20`), so that the next level of a sift-down finds its line in cache instead
+    /// of waiting for memory after this level's comparison.
+    #[inline]
+    fn touch_grandchildren(&self, i: usize) {
+        let g = self.pad + 16 * i + 5;
+        if let Some(ls) = self.data.get(g..g + 16) {
+            for k in 0..4 {
+                std::hint::black_box(ls[4 * k]);
+            }
         }
     }
 
@@ -144,7 +188,7 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
     /// The largest element.
     #[inline]
     pub(crate) fn peek(&self) -> Option<E> {
-        (self.len > 0).then(|| self.get(3))
+        (self.len > 0).then(|| self.get(0))
     }
 
     /// Removes and returns the largest element.
@@ -153,16 +197,17 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
         if self.len == 0 {
             return None;
         }
-        let top = self.get(3);
+        let top = self.get(0);
+        let last = self.data.pop().unwrap_or(top);
         self.len -= 1;
         if self.len > 0 {
-            let last = self.get(self.len + 3);
             // Move the hole down to a leaf along the largest children, then sift `last` up
             // from there (it usually belongs near the bottom).
             let mut i = 0;
             while 4 * i + 1 < self.len {
+                self.touch_grandchildren(i);
                 let (m, c) = self.max_child(i);
-                self.set(i + 3, m);
+                self.set(i, m);
                 i = c;
             }
             self.sift_up(i, last);
@@ -172,16 +217,16 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
 
     /// Moves the element at node `i` down to its place.
     fn sift_down(&mut self, mut i: usize) {
-        let e = self.get(i + 3);
+        let e = self.get(i);
         while 4 * i + 1 < self.len {
             let (m, c) = self.max_child(i);
             if e >= m {
                 break;
             }
-            self.set(i + 3, m);
+            self.set(i, m);
             i = c;
         }
-        self.set(i + 3, e);
+        self.set(i, e);
     }
 
     /// Moves all of `buf` into the heap: pushes one by one, or re-heapifies everything when that
@@ -216,20 +261,20 @@ mod tests {
     proptest! {
         #[test]
         fn pops_in_sorted_order(ops in proptest::collection::vec((any::<bool>(), 0u32..1000, 0usize..40), 1..200)) {
-            let mut h = QuaternaryHeap::new(0u32);
-            let mut reference: Vec<u32> = Vec::new();
+            let mut h = QuaternaryHeap::new(0u128);
+            let mut reference: Vec<u128> = Vec::new();
             let mut buf = Vec::new();
             for (is_push, x, batch) in ops {
                 if is_push {
                     buf.clear();
                     for j in 0..batch {
-                        buf.push(x.wrapping_mul(j as u32 + 1) % 1000);
+                        buf.push(u128::from(x.wrapping_mul(j as u32 + 1) % 1000));
                     }
                     reference.extend_from_slice(&buf);
                     h.reserve_total(h.len() + buf.len());
                     h.append(&mut buf);
-                    h.push(x);
-                    reference.push(x);
+                    h.push(u128::from(x));
+                    reference.push(u128::from(x));
                 } else {
                     reference.sort_unstable();
                     prop_assert_eq!(h.pop(), reference.pop());
@@ -253,7 +298,24 @@ mod tests {
         let mut h = QuaternaryHeap::new(0u128);
         h.reserve_total(1000);
         assert!(h.capacity() >= 1000);
-        assert_eq!(std::mem::size_of::<Line<u128>>(), 64);
-        assert_eq!(QuaternaryHeap::<u128>::bytes_for(1000), 64 * 251);
+        assert_eq!(QuaternaryHeap::<u128>::bytes_for(1000), 16 * 1003);
+        // The children of the root start a 64-byte line.
+        let first_child = h.data.as_ptr() as usize + 16 * (h.pad + 1);
+        assert_eq!(first_child % 64, 0);
+        for x in 0..1000u128 {
+            h.push(x * 7919 % 1000);
+        }
+        let first_child = h.data.as_ptr() as usize + 16 * (h.pad + 1);
+        assert_eq!(first_child % 64, 0);
+        let popped: Vec<u128> = std::iter::from_fn(|| h.pop()).collect();
+        let want: Vec<u128> = (0..1000u128).rev().collect();
+        assert_eq!(popped, want);
+        // Elements of other sizes are not aligned (no padding).
+        let mut g = QuaternaryHeap::new(0u32);
+        g.reserve_total(10);
+        assert_eq!(g.pad, 0);
+        g.push(3);
+        g.push(5);
+        assert_eq!((g.pop(), g.pop(), g.pop()), (Some(5), Some(3), None));
     }
 }
