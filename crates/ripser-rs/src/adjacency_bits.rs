@@ -10,6 +10,8 @@ pub(crate) struct AdjacencyBits {
     bits: Vec<u64>,
     /// Per edge list: how many leading (longest) edges have been removed.
     removed: Vec<usize>,
+    /// Every edge with length key `<= key` is present (and no longer one).
+    key: u64,
 }
 
 /// Largest `n` for which the bit matrix is used (`n^2 / 8` bytes: 200 MiB at 40 000).
@@ -31,6 +33,7 @@ impl AdjacencyBits {
             words,
             bits,
             removed: vec![0; lists.len()],
+            key: u64::MAX,
         }
     }
 
@@ -42,6 +45,7 @@ impl AdjacencyBits {
         binom: &BinomialTable,
         n: usize,
     ) {
+        self.key = self.key.min(key);
         let mut verts = Vec::with_capacity(2);
         for (l, list) in lists.iter().enumerate() {
             let r = &mut self.removed[l];
@@ -53,6 +57,12 @@ impl AdjacencyBits {
                 self.bits[b * self.words + a / 64] &= !(1 << (a % 64));
             }
         }
+    }
+
+    /// Whether every edge with length key `<= key` is present.
+    #[inline]
+    pub(crate) fn holds_all_up_to(&self, key: u64) -> bool {
+        key <= self.key
     }
 
     /// Calls `f(j)` for the common neighbours `j` of all `verts`, in decreasing order, until `f`

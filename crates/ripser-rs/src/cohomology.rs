@@ -1,7 +1,9 @@
 //! The persistent cohomology reduction (Ripser's algorithm, Bauer 2021): dimension 0 by union–find,
 //! higher dimensions by column reduction of the coboundary matrix in reverse filtration order with
 //! clearing, implicit coboundaries, the emergent-pair shortcut, and a blocked parallel scheme whose
-//! result is identical to the sequential reduction for any thread count.
+//! result is identical to the sequential reduction for any thread count. Zero-apparent pairs are
+//! kept out of the pivot map: a pivot that misses the map is tested for a zero-apparent facet,
+//! whose coboundary is then added (as in Ripser 1.2).
 //!
 //! Filtration order (Ripser's): simplices by diameter, ties by *decreasing* combinatorial index.
 //! Columns are processed in the reverse order (diameter descending, index ascending); the pivot of
@@ -119,6 +121,9 @@ struct Workspace<'m, E: HeapEntry> {
     red: QuaternaryHeap<E>,
     buf: Vec<E>,
     verts: Vec<usize>,
+    /// Scratch vertex lists of the zero-apparent-pair test.
+    tverts: Vec<usize>,
+    fverts: Vec<usize>,
     v_out: Vec<VEntry>,
     meter: &'m MemoryMeter,
     cob_claim: Claim,
@@ -134,6 +139,8 @@ impl<'m, E: HeapEntry> Workspace<'m, E> {
             red: QuaternaryHeap::new(E::new(0, 0, 0)),
             buf: Vec::new(),
             verts: Vec::new(),
+            tverts: Vec::new(),
+            fverts: Vec::new(),
             v_out: Vec::new(),
             meter,
             cob_claim: Claim::default(),
@@ -206,9 +213,17 @@ impl<E: HeapEntry> Drop for Workspace<'_, E> {
 enum Outcome<E> {
     /// Paired with the given pivot.
     Pivot(E),
+    /// A zero-apparent pair with the given pivot: neither stored in the pivot map nor recorded
+    /// (it has zero persistence); later reductions find it through
+    /// [`Reducer::zero_apparent_facet`].
+    Apparent(E),
     /// Reduced to zero: an essential class.
     Essential,
 }
+
+/// How [`Reducer::init_column`] leaves a column: `Ok(pivot)` with the coboundary materialised,
+/// or `Err((pivot, apparent))` for an emergent pair (`apparent`: a zero-apparent pair).
+type ColumnStart<E> = Result<Option<E>, (E, bool)>;
 
 /// Result of the parallel first pass over one column (reduced against the pivots known at the
 /// start of the block).
@@ -265,6 +280,101 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         p
     }
 
+    /// Ripser's zero-apparent facet of the simplex `(key, idx)` of dimension `dim_t >= 2`: its
+    /// filtration-last facet `f` of equal diameter, provided `(key, idx)` is the filtration-first
+    /// cofacet of equal diameter of `f` (then `(f, (key, idx))` is a persistence pair of zero
+    /// length). Returns `f`'s index and the coefficient of `(key, idx)` in the coboundary of `f`.
+    /// `tv` and `fv` are scratch vertex lists; `adj`, when it holds every edge up to `key`, finds
+    /// the cofacet candidates by word-wise AND.
+    fn zero_apparent_facet(
+        &self,
+        key: u64,
+        idx: u64,
+        dim_t: usize,
+        tv: &mut Vec<usize>,
+        fv: &mut Vec<usize>,
+        adj: Option<&AdjacencyBits>,
+    ) -> Option<(u64, u32)> {
+        if dim_t < 2 {
+            return None;
+        }
+        self.binom.vertices(idx, dim_t, self.n, tv);
+        // Facets in increasing index order (= decreasing filtration order among equal
+        // diameters): remove the largest vertex first.
+        let mut found = false;
+        for r in 0..tv.len() {
+            fv.clear();
+            fv.extend(
+                tv.iter()
+                    .enumerate()
+                    .filter(|&(q, _)| q != r)
+                    .map(|(_, &v)| v),
+            );
+            found = fv.iter().enumerate().any(|(a, &u)| {
+                fv[a + 1..]
+                    .iter()
+                    .any(|&w| self.cx.edge_length(u, w).key() == key)
+            });
+            if found {
+                break;
+            }
+        }
+        if !found {
+            return None;
+        }
+        let fdim = dim_t - 1;
+        let fidx: u64 = fv
+            .iter()
+            .enumerate()
+            .map(|(q, &v)| self.binom.get(v, fdim + 1 - q))
+            .sum();
+        let mut hit = None;
+        if let Some(adj) = adj.filter(|a| a.holds_all_up_to(key)) {
+            // The filtration-first cofacet of equal diameter: the largest common neighbour w
+            // with all d(w, v) <= diam (the bits may hold longer edges too).
+            let d = V::from_key(key);
+            let fv: &[usize] = fv;
+            adj.for_each_common_desc(fv, |w| {
+                let mut cd = d;
+                for &v in fv {
+                    cd = cd.vmax(self.cx.edge_length(w, v));
+                }
+                if cd.key() == key {
+                    let mut cur = IndexCursor::new(fidx);
+                    cur.advance(fv, w, self.binom);
+                    hit = Some((cur.index(w, fdim, self.binom), cur.t % 2 == 1));
+                    false
+                } else {
+                    true
+                }
+            });
+            return match hit {
+                Some((i, odd)) if i == idx => Some((fidx, if odd { self.p - 1 } else { 1 })),
+                _ => None,
+            };
+        }
+        self.cx.for_each_cofacet(
+            fv,
+            V::from_key(key),
+            fidx,
+            self.thr,
+            self.binom,
+            false,
+            |d, i, odd| {
+                if d.key() == key {
+                    hit = Some((i, odd));
+                    false
+                } else {
+                    true
+                }
+            },
+        );
+        match hit {
+            Some((i, odd)) if i == idx => Some((fidx, if odd { self.p - 1 } else { 1 })),
+            _ => None,
+        }
+    }
+
     /// Pushes `coef * coboundary(simplex)` onto the working coboundary.
     fn add_simplex_coboundary(
         &self,
@@ -295,8 +405,10 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         Ok(())
     }
 
-    /// Initialises the working coboundary of column `(key, idx)`. Returns `Err(pivot)` for an
-    /// emergent pair (coboundary not materialised), `Ok(pivot)` otherwise.
+    /// Initialises the working coboundary of column `(key, idx)`. Returns `Err((pivot,
+    /// apparent))` for an emergent pair (coboundary not materialised; `apparent` if it is a
+    /// zero-apparent pair), `Ok(pivot)` otherwise. A candidate that is not in `map` but forms a
+    /// zero-apparent pair with another simplex is taken (that pair is not stored in `map`).
     fn init_column(
         &self,
         ws: &mut Workspace<V::Entry>,
@@ -305,7 +417,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         dim: usize,
         map: &PivotMap,
         adj: Option<&AdjacencyBits>,
-    ) -> Result<Result<Option<V::Entry>, V::Entry>, OverCap> {
+    ) -> Result<ColumnStart<V::Entry>, OverCap> {
         ws.cob.clear();
         ws.red.clear();
         ws.buf.clear();
@@ -336,17 +448,28 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 cur.advance(verts, j, self.binom);
                 let ci = cur.index(j, dim, self.binom);
                 if !map.contains_key(&ci) {
-                    return Ok(Err(V::Entry::new(
+                    let zaf = self.zero_apparent_facet(
                         key,
                         ci,
-                        if cur.t % 2 == 1 { self.p - 1 } else { 1 },
-                    )));
+                        dim + 1,
+                        &mut ws.tverts,
+                        &mut ws.fverts,
+                        Some(adj),
+                    );
+                    let apparent = zaf.is_some_and(|(f, _)| f == idx);
+                    if zaf.is_none() || apparent {
+                        return Ok(Err((
+                            V::Entry::new(key, ci, if cur.t % 2 == 1 { self.p - 1 } else { 1 }),
+                            apparent,
+                        )));
+                    }
                 }
             }
             check_emergent = false;
         }
         let mut emergent = None;
         let buf = &mut ws.buf;
+        let (tv, fv) = (&mut ws.tverts, &mut ws.fverts);
         let p = self.p;
         self.cx.for_each_cofacet(
             &ws.verts,
@@ -360,8 +483,12 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 let item = V::Entry::new(k, i, if odd { p - 1 } else { 1 });
                 if check_emergent && k == key {
                     if !map.contains_key(&i) {
-                        emergent = Some(item);
-                        return false;
+                        let zaf = self.zero_apparent_facet(key, i, dim + 1, tv, fv, None);
+                        let apparent = zaf.is_some_and(|(f, _)| f == idx);
+                        if zaf.is_none() || apparent {
+                            emergent = Some((item, apparent));
+                            return false;
+                        }
                     }
                     check_emergent = false;
                 }
@@ -377,7 +504,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         Ok(Ok(self.get_pivot(&mut ws.cob)))
     }
 
-    /// Adds columns from `map` until the pivot is not in `map` (or the column is zero).
+    /// Adds columns from `map`, or the coboundaries of zero-apparent facets, until the pivot is
+    /// in neither (or the column is zero).
+    #[allow(clippy::too_many_arguments)]
     fn reduce(
         &self,
         ws: &mut Workspace<V::Entry>,
@@ -386,10 +515,31 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         map: &PivotMap,
         store: &ColumnStore,
         mut pivot: Option<V::Entry>,
+        adj: Option<&AdjacencyBits>,
     ) -> Result<Option<V::Entry>, OverCap> {
         while let Some(pv) = pivot {
             let Some(&packed) = map.get(&pv.idx()) else {
-                return Ok(Some(pv));
+                let zaf = self.zero_apparent_facet(
+                    pv.key(),
+                    pv.idx(),
+                    dim + 1,
+                    &mut ws.tverts,
+                    &mut ws.fverts,
+                    adj,
+                );
+                let Some((fidx, cf)) = zaf else {
+                    return Ok(Some(pv));
+                };
+                // The pivot is paired with its zero-apparent facet (equal diameter), whose
+                // reduction column is the facet itself.
+                let factor = self.neg(
+                    ((pv.coef() as u64 * self.inverse[cf as usize] as u64) % self.p as u64) as u32,
+                );
+                ws.reserve_red(1)?;
+                ws.red.push(V::Entry::new(pv.key(), fidx, factor));
+                self.add_simplex_coboundary(ws, pv.key(), fidx, factor, dim)?;
+                pivot = self.get_pivot(&mut ws.cob);
+                continue;
             };
             let (k, ck) = unpack_pivot(packed);
             let factor = self.neg(
@@ -438,13 +588,14 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     ) -> Result<Outcome<V::Entry>, OverCap> {
         let (key, idx) = cols[j];
         let outcome = match self.init_column(ws, key, idx, dim, map, adj)? {
-            Err(e) => Outcome::Pivot(e),
-            Ok(pivot) => match self.reduce(ws, dim, cols, map, store, pivot)? {
+            Err((e, false)) => Outcome::Pivot(e),
+            Err((e, true)) => Outcome::Apparent(e),
+            Ok(pivot) => match self.reduce(ws, dim, cols, map, store, pivot, adj)? {
                 Some(pv) => Outcome::Pivot(pv),
                 None => Outcome::Essential,
             },
         };
-        if let Outcome::Pivot(_) = outcome {
+        if let Outcome::Pivot(_) | Outcome::Apparent(_) = outcome {
             self.drain_reduction(ws)?;
         } else {
             ws.v_out.clear();
@@ -512,6 +663,8 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                         pairs.outcomes.push((j, pv.key()));
                     }
                 }
+                // Zero length, and found again through the zero-apparent facet test.
+                Outcome::Apparent(_) => {}
                 Outcome::Essential => {
                     if keep_v_for_cocycles {
                         let e = &pairs.essential_v;
@@ -769,8 +922,8 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
     for dim in 1..=params.max_dim {
         meter.set_dim(dim);
         let mut map_claim = Claim::default();
-        map_claim.set(meter, map_bytes(cols.len(), 16))?;
-        let mut map = pivot_map_with_capacity(cols.len());
+        // Zero-apparent pairs stay out of the map: it starts empty and claims on growth.
+        let mut map = pivot_map_with_capacity(0);
         map_claim.set(meter, map_bytes(map.capacity(), 16))?;
         let lists: Vec<&[(u64, u64)]> = if edges.is_empty() {
             vec![&cols, &tree]
@@ -832,6 +985,7 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
         let keep_all = dim + 1 < params.max_dim;
         let gen_chunk = |chunk: &[(u64, u64)]| -> Result<Assembled, OverCap> {
             let mut verts = Vec::new();
+            let (mut tv, mut fv) = (Vec::new(), Vec::new());
             let mut a = Assembled::default();
             let mut over = false;
             for &(key, idx) in chunk {
@@ -856,7 +1010,13 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
                             }
                             a.all.push((k, i));
                         }
-                        if !map.contains_key(&i) {
+                        // Clearing: skip the pivots of dimension `dim`, including those of the
+                        // zero-apparent pairs (not in the map).
+                        if !map.contains_key(&i)
+                            && red
+                                .zero_apparent_facet(k, i, dim + 1, &mut tv, &mut fv, None)
+                                .is_none()
+                        {
                             if a.cols.len() == a.cols.capacity() {
                                 let cap = grown_capacity(a.cols.capacity(), a.cols.len() + 1);
                                 let b = vec_bytes::<(u64, u64)>(cap - a.cols.capacity());
