@@ -114,6 +114,23 @@ impl ColumnStore {
     }
 }
 
+/// Grows `heap` to hold `k` more entries, claiming the new capacity from the meter first.
+#[inline]
+fn reserve_heap<E: HeapEntry>(
+    heap: &mut QuaternaryHeap<E>,
+    claim: &mut Claim,
+    meter: &MemoryMeter,
+    k: usize,
+) -> Result<(), OverCap> {
+    let need = heap.len() + k;
+    if need > heap.capacity() {
+        let cap = grown_capacity(heap.capacity(), need);
+        claim.at_least(meter, QuaternaryHeap::<E>::bytes_for(cap))?;
+        heap.reserve_total(cap);
+    }
+    Ok(())
+}
+
 /// Per-thread scratch space. Its heaps and buffers claim their capacity from the meter before
 /// they grow and give it back when the workspace is dropped.
 struct Workspace<'m, E: HeapEntry> {
@@ -153,27 +170,13 @@ impl<'m, E: HeapEntry> Workspace<'m, E> {
     /// Makes room for `k` more entries in the working coboundary.
     #[inline]
     fn reserve_cob(&mut self, k: usize) -> Result<(), OverCap> {
-        let need = self.cob.len() + k;
-        if need > self.cob.capacity() {
-            let cap = grown_capacity(self.cob.capacity(), need);
-            self.cob_claim
-                .at_least(self.meter, QuaternaryHeap::<E>::bytes_for(cap))?;
-            self.cob.reserve_total(cap);
-        }
-        Ok(())
+        reserve_heap(&mut self.cob, &mut self.cob_claim, self.meter, k)
     }
 
     /// Makes room for `k` more entries in the working reduction column.
     #[inline]
     fn reserve_red(&mut self, k: usize) -> Result<(), OverCap> {
-        let need = self.red.len() + k;
-        if need > self.red.capacity() {
-            let cap = grown_capacity(self.red.capacity(), need);
-            self.red_claim
-                .at_least(self.meter, QuaternaryHeap::<E>::bytes_for(cap))?;
-            self.red.reserve_total(cap);
-        }
-        Ok(())
+        reserve_heap(&mut self.red, &mut self.red_claim, self.meter, k)
     }
 
     /// Makes room for the (at most `n`) cofacets of one simplex in the buffer.
