@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 
-use crate::adjacency_bits::{AdjacencyBits, MAX_BITS_VERTICES};
+use crate::adjacency_bits::{AdjacencyBits, EdgeSource, MAX_BITS_VERTICES};
 use crate::barcodes::{Cocycle, CocycleEntry, Interval};
 use crate::binomial::BinomialTable;
 use crate::complex::{Complex, IndexCursor};
@@ -378,6 +378,45 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         }
     }
 
+    /// Whether the edge `(key, idx)` forms a zero-apparent pair with a triangle: its
+    /// filtration-first cofacet of equal diameter has the edge as its zero-apparent facet. This
+    /// depends on the filtration alone (not on the reduction), so such a column's outcome, a pair
+    /// of length zero that stays out of the pivot map, is known without reducing it. `adj` must
+    /// hold every edge up to `key`.
+    fn is_apparent_edge(
+        &self,
+        key: u64,
+        idx: u64,
+        adj: &AdjacencyBits,
+        verts: &mut Vec<usize>,
+        tv: &mut Vec<usize>,
+        fv: &mut Vec<usize>,
+    ) -> bool {
+        self.binom.vertices(idx, 1, self.n, verts);
+        let d = V::from_key(key);
+        let verts: &[usize] = verts;
+        let mut found = None;
+        adj.for_each_common_desc(verts, |j| {
+            let cd = d
+                .vmax(self.cx.edge_length(j, verts[0]))
+                .vmax(self.cx.edge_length(j, verts[1]));
+            if cd.key() == key {
+                found = Some(j);
+                false
+            } else {
+                true
+            }
+        });
+        let Some(j) = found else {
+            return false;
+        };
+        let mut cur = IndexCursor::new(idx);
+        cur.advance(verts, j, self.binom);
+        let ci = cur.index(j, 1, self.binom);
+        self.zero_apparent_facet(key, ci, 2, tv, fv, Some(adj))
+            .is_some_and(|(f, _)| f == idx)
+    }
+
     /// Pushes `coef * coboundary(simplex)` onto the working coboundary.
     fn add_simplex_coboundary(
         &self,
@@ -621,7 +660,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         map_claim: &mut Claim,
         threads: usize,
         keep_v_for_cocycles: bool,
-        edge_lists: &[&[(u64, u64)]],
+        edge_lists: &EdgeSource<'_>,
         meter: &MemoryMeter,
     ) -> Result<Pairs, OverCap> {
         let mut adj_claim = Claim::default();
@@ -630,6 +669,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             adj_claim.set(meter, vec_bytes::<u64>(self.n * self.n.div_ceil(64)))?;
         }
         let mut adj = use_bits.then(|| AdjacencyBits::new(self.n, edge_lists, self.binom));
+        let key_of = |a: usize, b: usize| self.cx.edge_length(a, b).key();
         let mut pairs = Pairs {
             outcomes: Vec::new(),
             store: ColumnStore::default(),
@@ -687,7 +727,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         if threads <= 1 {
             for j in 0..cols.len() {
                 if let Some(a) = adj.as_mut() {
-                    a.shrink_to(cols[j].0, edge_lists, self.binom, self.n);
+                    a.shrink_to(cols[j].0, edge_lists, self.binom, self.n, key_of);
                 }
                 let outcome =
                     self.reduce_full(&mut ws, dim, cols, j, map, &pairs.store, adj.as_ref())?;
@@ -702,7 +742,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             while start < cols.len() {
                 let end = (start + block).min(cols.len());
                 if let Some(a) = adj.as_mut() {
-                    a.shrink_to(cols[start].0, edge_lists, self.binom, self.n);
+                    a.shrink_to(cols[start].0, edge_lists, self.binom, self.n, key_of);
                 }
                 let adj_ro = adj.as_ref();
                 // The block's first-pass results (their reduction columns are claimed one by one).
@@ -796,6 +836,9 @@ impl Pairs {
     }
 }
 
+/// Edges added to the bit matrix at a time by the apparent-edge filter of dimension 0.
+const APPARENT_BLOCK: usize = 512;
+
 /// Sorts columns in Ripser's processing order: diameter descending, index ascending.
 fn sort_columns(cols: &mut [(u64, u64)], threads: usize) {
     let cmp = |a: &(u64, u64), b: &(u64, u64)| b.0.cmp(&a.0).then(a.1.cmp(&b.1));
@@ -877,27 +920,71 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
     let mut cols_claim = Claim::default();
     let mut tree: Vec<(u64, u64)> = Vec::with_capacity(n.saturating_sub(1));
     let mut verts = Vec::with_capacity(2);
-    for &(key, idx) in edges.iter().rev() {
-        binom.vertices(idx, 1, n, &mut verts);
-        let (u, v) = (uf.find(verts[0]), uf.find(verts[1]));
-        if u != v {
-            uf.link_roots(u, v);
-            tree.push((key, idx));
-            let d = V::from_key(key);
-            if d > V::ZERO {
-                out.dims[0].push(Interval {
-                    birth: 0.0,
-                    death: d.to_f64(),
-                });
-            }
-        } else if params.max_dim >= 1 {
-            if cols.len() == cols.capacity() {
-                let cap = grown_capacity(cols.capacity(), cols.len() + 1);
-                cols_claim.at_least(meter, vec_bytes::<(u64, u64)>(cap))?;
-            }
-            cols.push((key, idx));
+    let (mut tv, mut fv) = (Vec::new(), Vec::new());
+    // Edges that close a cycle and form a zero-apparent pair with a triangle never become columns
+    // (their outcome is known, see `is_apparent_edge`). The test needs every edge up to the
+    // current one in a bit matrix, grown block by block in filtration order (a block never
+    // splits a tie of lengths).
+    let mut bits_claim = Claim::default();
+    let mut adj = if params.max_dim >= 1 && n <= MAX_BITS_VERTICES && n > 0 {
+        bits_claim.set(meter, vec_bytes::<u64>(n * n.div_ceil(64)))?;
+        Some(AdjacencyBits::empty(n))
+    } else {
+        None
+    };
+    // With `max_dim == 1` the edge list is dropped after this pass; the bit matrix of the
+    // reduction then needs the apparent edges listed (their indices, in filtration order).
+    let keep_apparent = params.max_dim == 1;
+    let mut apparent: Vec<(u32, u32)> = Vec::new();
+    let mut apparent_claim = Claim::default();
+    let mut hi = edges.len();
+    while hi > 0 {
+        let mut lo = hi.saturating_sub(APPARENT_BLOCK);
+        while lo > 0 && edges[lo - 1].0 == edges[lo].0 {
+            lo -= 1;
         }
+        if let Some(a) = adj.as_mut() {
+            a.add_up_to(edges[lo].0, &edges[lo..hi], binom, n);
+        }
+        for &(key, idx) in edges[lo..hi].iter().rev() {
+            binom.vertices(idx, 1, n, &mut verts);
+            let (u, v) = (uf.find(verts[0]), uf.find(verts[1]));
+            if u != v {
+                uf.link_roots(u, v);
+                tree.push((key, idx));
+                let d = V::from_key(key);
+                if d > V::ZERO {
+                    out.dims[0].push(Interval {
+                        birth: 0.0,
+                        death: d.to_f64(),
+                    });
+                }
+            } else if params.max_dim >= 1 {
+                if adj.as_ref().is_some_and(|a| {
+                    red.is_apparent_edge(key, idx, a, &mut verts, &mut tv, &mut fv)
+                }) {
+                    if keep_apparent {
+                        if apparent.len() == apparent.capacity() {
+                            let cap = grown_capacity(apparent.capacity(), apparent.len() + 1);
+                            apparent_claim.at_least(meter, vec_bytes::<(u32, u32)>(cap))?;
+                        }
+                        // Vertex indices fit in u32: the bit matrix is only built for n <=
+                        // MAX_BITS_VERTICES.
+                        apparent.push((verts[0] as u32, verts[1] as u32));
+                    }
+                    continue;
+                }
+                if cols.len() == cols.capacity() {
+                    let cap = grown_capacity(cols.capacity(), cols.len() + 1);
+                    cols_claim.at_least(meter, vec_bytes::<(u64, u64)>(cap))?;
+                }
+                cols.push((key, idx));
+            }
+        }
+        hi = lo;
     }
+    drop(adj);
+    bits_claim.release(meter);
     for i in 0..n {
         if uf.find(i) == i {
             out.dims[0].push(Interval {
@@ -928,10 +1015,16 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
         // Zero-apparent pairs stay out of the map: it starts empty and claims on growth.
         let mut map = pivot_map_with_capacity(0);
         map_claim.set(meter, map_bytes(map.capacity(), 16))?;
-        let lists: Vec<&[(u64, u64)]> = if edges.is_empty() {
-            vec![&cols, &tree]
+        let lists = if edges.is_empty() {
+            EdgeSource {
+                lists: vec![&cols, &tree],
+                apparent: if dim == 1 { &apparent } else { &[] },
+            }
         } else {
-            vec![&edges]
+            EdgeSource {
+                lists: vec![&edges],
+                apparent: &[],
+            }
         };
         let mut pairs = red.compute_pairs(
             dim,
@@ -944,6 +1037,10 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
             meter,
         )?;
         drop(lists);
+        if dim == 1 {
+            apparent = Vec::new();
+            apparent_claim.release(meter);
+        }
         let bar_bytes = vec_bytes::<Interval>(pairs.outcomes.len());
         out_claim.grow_by(meter, bar_bytes)?;
         let mut ess_it = std::mem::take(&mut pairs.essential_v).into_iter();

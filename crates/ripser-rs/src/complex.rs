@@ -165,6 +165,148 @@ impl<V: Value> Complex<V> for DenseLower<V> {
     }
 }
 
+/// Dense distance matrix stored as full rows (`n x n`, row-major). The cofacet enumeration reads
+/// the row of every simplex vertex as one contiguous stream, where the lower triangle would jump
+/// to a different row for every candidate vertex; it costs twice the lower triangle's memory.
+#[derive(Debug, Clone)]
+pub(crate) struct DenseSquare<V> {
+    n: usize,
+    rows: Vec<V>,
+}
+
+impl<V: Value> DenseSquare<V> {
+    /// Expands a validated lower triangle of length `n (n - 1) / 2` in place (the vector grows to
+    /// `n^2` entries; no second copy of the matrix is held).
+    pub(crate) fn from_lower(n: usize, mut lower: Vec<V>) -> Self {
+        debug_assert_eq!(lower.len(), n * n.saturating_sub(1) / 2);
+        lower.resize(n * n, V::ZERO);
+        let mut rows = lower;
+        // Row i of the triangle, d(i, 0..i), starts at i (i - 1) / 2 and ends at i (i + 1) / 2 <=
+        // i n: moving the rows from the last to the first never overwrites a row still to move.
+        for i in (1..n).rev() {
+            let src = i * (i - 1) / 2;
+            rows.copy_within(src..src + i, i * n);
+        }
+        // Diagonal and upper part by symmetry, in cache-sized blocks.
+        const B: usize = 64;
+        for bi in (0..n).step_by(B) {
+            for bj in (bi..n).step_by(B) {
+                for i in bi..(bi + B).min(n) {
+                    for j in bj.max(i)..(bj + B).min(n) {
+                        rows[i * n + j] = if i == j { V::ZERO } else { rows[j * n + i] };
+                    }
+                }
+            }
+        }
+        Self { n, rows }
+    }
+
+    /// Matrix bytes for `n` vertices.
+    pub(crate) fn bytes_for(n: usize) -> u64 {
+        (n as u64) * (n as u64) * std::mem::size_of::<V>() as u64
+    }
+
+    /// Number of edges `{i, j}` of length `<= thr`.
+    pub(crate) fn count_edges_below(&self, thr: V) -> usize {
+        (1..self.n)
+            .map(|i| {
+                self.rows[i * self.n..i * self.n + i]
+                    .iter()
+                    .filter(|&&d| d <= thr)
+                    .count()
+            })
+            .sum()
+    }
+}
+
+impl<V: Value> Complex<V> for DenseSquare<V> {
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn heap_bytes(&self) -> u64 {
+        (self.rows.capacity() * std::mem::size_of::<V>()) as u64
+    }
+
+    #[inline]
+    fn edge_length(&self, i: usize, j: usize) -> V {
+        self.rows[i * self.n + j]
+    }
+
+    fn edge_keys(&self, thr: V, binom: &BinomialTable, cap: usize) -> Vec<(u64, u64)> {
+        let mut out = Vec::with_capacity(cap);
+        for i in 1..self.n {
+            let base = binom.get(i, 2);
+            for (j, &d) in self.rows[i * self.n..i * self.n + i].iter().enumerate() {
+                if d <= thr {
+                    out.push((d.key(), base + j as u64));
+                }
+            }
+        }
+        out
+    }
+
+    #[inline]
+    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+        &self,
+        verts: &[usize],
+        diam: V,
+        idx: u64,
+        thr: V,
+        binom: &BinomialTable,
+        only_above: bool,
+        mut f: F,
+    ) {
+        let n = self.n;
+        let dim = verts.len() - 1;
+        let mut cur = IndexCursor::new(idx);
+        let stop = if only_above { verts[0] + 1 } else { 0 };
+        let mut j = n;
+        if let &[a, b] = verts {
+            // Edges (the bulk of the work): two row streams.
+            let (ra, rb) = (&self.rows[a * n..a * n + n], &self.rows[b * n..b * n + n]);
+            while j > stop {
+                j -= 1;
+                if !cur.advance(verts, j, binom) {
+                    continue;
+                }
+                let (da, db) = (ra[j], rb[j]);
+                if da > thr || db > thr {
+                    continue;
+                }
+                if !f(
+                    diam.vmax(da).vmax(db),
+                    cur.index(j, dim, binom),
+                    cur.t % 2 == 1,
+                ) {
+                    return;
+                }
+            }
+            return;
+        }
+        while j > stop {
+            j -= 1;
+            if !cur.advance(verts, j, binom) {
+                continue;
+            }
+            let mut cd = diam;
+            let mut ok = true;
+            for &v in verts {
+                let d = self.rows[v * n + j];
+                if d > cd {
+                    if d > thr {
+                        ok = false;
+                        break;
+                    }
+                    cd = d;
+                }
+            }
+            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1) {
+                return;
+            }
+        }
+    }
+}
+
 /// Sparse neighbourhood graph: `neighbors[v]` sorted by neighbour index, with edge lengths.
 #[derive(Debug, Clone)]
 pub(crate) struct SparseGraph<V> {
@@ -292,5 +434,28 @@ impl<V: Value> SparseGraph<V> {
             .enumerate()
             .map(|(i, l)| l.iter().filter(|&&(j, d)| j < i && d <= thr).count())
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The in-place expansion gives the symmetric matrix of the triangle, for every size around
+    /// the 64-wide blocks of the symmetric fill.
+    #[test]
+    fn square_from_lower_in_place() {
+        for n in [0usize, 1, 2, 3, 63, 64, 65, 130] {
+            let lower: Vec<f64> = (0..n * n.saturating_sub(1) / 2)
+                .map(|k| k as f64 + 1.0)
+                .collect();
+            let tri = DenseLower::new(n, lower.clone());
+            let sq = DenseSquare::from_lower(n, lower);
+            for i in 0..n {
+                for j in 0..n {
+                    assert_eq!(sq.edge_length(i, j), tri.dist(i, j), "n {n} ({i}, {j})");
+                }
+            }
+        }
     }
 }

@@ -80,7 +80,7 @@ mod value;
 
 pub use barcodes::{Barcodes, Cocycle, CocycleEntry, Interval};
 pub use error::RipserError;
-pub use options::{DEFAULT_MEMORY_CAP_BYTES, MAX_MODULUS, RipsOptions};
+pub use options::{DEFAULT_MEMORY_CAP_BYTES, DenseStorage, MAX_MODULUS, RipsOptions};
 pub use rips::{
     enclosing_radius, rips_full, rips_lower_f32, rips_lower_f64, rips_point_cloud, rips_sparse,
     rips_sparse_f32,

@@ -5,7 +5,7 @@ use crate::barcodes::Barcodes;
 use crate::cpp_float::format_g6;
 use crate::error::RipserError;
 use crate::input::ParsedInput;
-use crate::options::RipsOptions;
+use crate::options::{DenseStorage, RipsOptions};
 use crate::rips::{enclosing_radius, rips_lower_f32, rips_sparse_f32};
 use std::fmt::Write;
 
@@ -28,6 +28,8 @@ pub struct ReportSettings {
     pub parallel_collapse: bool,
     /// Memory cap in bytes ([`RipsOptions::memory_cap_bytes`]).
     pub memory_cap_bytes: u64,
+    /// How a dense matrix is held ([`RipsOptions::dense_storage`]).
+    pub dense_storage: DenseStorage,
 }
 
 impl Default for ReportSettings {
@@ -41,6 +43,7 @@ impl Default for ReportSettings {
             collapse: false,
             parallel_collapse: false,
             memory_cap_bytes: crate::options::DEFAULT_MEMORY_CAP_BYTES,
+            dense_storage: DenseStorage::Auto,
         }
     }
 }
@@ -72,7 +75,8 @@ pub fn ripser_report(
         .threads(s.threads)
         .collapse(s.collapse)
         .parallel_collapse(s.parallel_collapse)
-        .memory_cap_bytes(s.memory_cap_bytes);
+        .memory_cap_bytes(s.memory_cap_bytes)
+        .dense_storage(s.dense_storage);
     let n;
     let bars = match input {
         ParsedInput::Sparse { n: nn, edges } => {

@@ -4,11 +4,11 @@
 use crate::barcodes::Barcodes;
 use crate::binomial::BinomialTable;
 use crate::cohomology::{Params, compute_barcodes};
-use crate::complex::{Complex, DenseLower, SparseGraph};
+use crate::complex::{Complex, DenseLower, DenseSquare, SparseGraph};
 use crate::edge_collapse::collapse_edges;
 use crate::error::RipserError;
 use crate::memory_meter::MemoryMeter;
-use crate::options::{CheckedOptions, RipsOptions};
+use crate::options::{CheckedOptions, DenseStorage, RipsOptions};
 use crate::value::Value;
 
 /// Barcodes of the Vietoris–Rips filtration of a distance matrix given as its lower triangle in
@@ -288,10 +288,27 @@ fn run_dense<V: Value>(
             ..opts.clone()
         };
         run_complex(graph, thr, &no_collapse, 0)
+    } else if opts.dense_storage == DenseStorage::Square
+        || (opts.dense_storage == DenseStorage::Auto && n <= MAX_SQUARE_VERTICES)
+    {
+        // Refused inputs are refused before the matrix grows: an index overflow first (as on
+        // the other paths), then the memory estimate.
+        BinomialTable::new(n, opts.max_dim + 2, opts.max_dim)?;
+        check_memory(n, m, opts, DenseSquare::<V>::bytes_for(n))?;
+        run_complex(
+            DenseSquare::from_lower(n, lower),
+            thr,
+            opts,
+            DenseSquare::<V>::bytes_for(n),
+        )
     } else {
         run_complex(DenseLower::new(n, lower), thr, opts, dense_bytes)
     }
 }
+
+/// Largest `n` for which a dense matrix is expanded to full rows ([`DenseSquare`]: `4 n^2` bytes
+/// in `f32`, 1 GiB at this bound); above it the lower triangle is kept.
+const MAX_SQUARE_VERTICES: usize = 16_384;
 
 fn enclosing_radius_v<V: Value>(n: usize, lower: &[V]) -> f64 {
     let mut row_max = vec![V::ZERO; n];
@@ -406,6 +423,12 @@ pub(crate) trait CollapseInput<V: Value> {
 impl<V: Value> CollapseInput<V> for DenseLower<V> {
     fn count_edges(&self, thr: V) -> usize {
         self.values().iter().filter(|&&d| d <= thr).count()
+    }
+}
+
+impl<V: Value> CollapseInput<V> for DenseSquare<V> {
+    fn count_edges(&self, thr: V) -> usize {
+        self.count_edges_below(thr)
     }
 }
 

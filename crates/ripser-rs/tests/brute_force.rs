@@ -3,7 +3,7 @@
 //! the boundary matrix over Z/p with the standard algorithm, and compare the barcode multisets.
 
 use proptest::prelude::*;
-use ripser_rs::{Barcodes, RipsOptions, rips_lower_f32, rips_lower_f64, rips_sparse};
+use ripser_rs::{Barcodes, DenseStorage, RipsOptions, rips_lower_f32, rips_lower_f64, rips_sparse};
 
 fn binom(n: usize, k: usize) -> u64 {
     if k > n {
@@ -30,12 +30,22 @@ fn brute_force(n: usize, lower: &[f64], max_dim: usize, thr: f64, p: u64) -> Vec
     // All simplices (sorted vertex lists) with diameter <= thr, dims 0..=max_dim+1.
     let mut simplices: Vec<(f64, usize, u64, Vec<usize>)> = Vec::new();
     let top = (max_dim + 1).min(n.saturating_sub(1));
-    for mask in 1u32..(1u32 << n) {
-        let verts: Vec<usize> = (0..n).filter(|&v| mask >> v & 1 == 1).collect();
-        let d = verts.len() - 1;
-        if d > top {
-            continue;
+    // Every vertex set of at most top + 1 vertices, by extending sorted lists.
+    let mut sets: Vec<Vec<usize>> = (0..n).map(|v| vec![v]).collect();
+    let mut k = 0;
+    while k < sets.len() {
+        if sets[k].len() <= top {
+            let last = *sets[k].last().unwrap();
+            for v in last + 1..n {
+                let mut t = sets[k].clone();
+                t.push(v);
+                sets.push(t);
+            }
         }
+        k += 1;
+    }
+    for verts in sets {
+        let d = verts.len() - 1;
         let mut diam = 0.0f64;
         for a in 0..verts.len() {
             for b in 0..a {
@@ -173,6 +183,12 @@ proptest! {
         let lower32: Vec<f32> = lower.iter().map(|&x| x as f32).collect();
         let got32 = rips_lower_f32(n, &lower32, &opts).unwrap();
         prop_assert_eq!(&sorted(&got32, dims), &want);
+        // The lower-triangle storage runs the same reduction: identical output.
+        for storage in [DenseStorage::Lower, DenseStorage::Square] {
+            let o = opts.clone().dense_storage(storage);
+            prop_assert_eq!(&rips_lower_f64(n, &lower, &o).unwrap(), &got);
+            prop_assert_eq!(&rips_lower_f32(n, &lower32, &o).unwrap(), &got32);
+        }
         // The enclosing-radius default does not change the barcode.
         let full = brute_force(n, &lower, dims, f64::INFINITY, u64::from(p));
         prop_assert_eq!(&full, &want);
@@ -240,6 +256,17 @@ fn larger_random_inputs_thread_invariant() {
         for threads in [2usize, 3] {
             let got = rips_lower_f64(n, &lower, &o.clone().threads(threads)).unwrap();
             assert_eq!(got, base, "n {n} threads {threads}");
+        }
+        for threads in [1usize, 2] {
+            let lo = o
+                .clone()
+                .threads(threads)
+                .dense_storage(DenseStorage::Lower);
+            assert_eq!(
+                rips_lower_f64(n, &lower, &lo).unwrap(),
+                base,
+                "n {n} lower storage"
+            );
         }
     }
 }
@@ -352,5 +379,37 @@ proptest! {
         }
         let sp = rips_sparse(n, &edges, &RipsOptions::new().max_dim(dims).threshold(tt).collapse(true).threads(2)).unwrap();
         prop_assert_eq!(&sorted(&sp, dims), &want_t);
+    }
+}
+
+/// Regression: dimension-1 columns of zero-apparent edges are dropped in the dimension-0 pass, and
+/// the bit matrix of the reduction must still hold those edges (it missed them at first and gave
+/// wrong deaths on tied trajectory matrices, which the small inputs above did not show).
+#[test]
+fn apparent_edges_dropped_keep_bit_matrix_complete() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    for &(n, levels) in &[(36usize, 3u8), (40, 8), (44, 30)] {
+        // Few distinct lengths (ties) and a chain of zero-length edges, as in trajectory matrices.
+        let mut lower: Vec<f64> = (0..n * (n - 1) / 2)
+            .map(|_| f64::from(rng.random_range(1..=levels)))
+            .collect();
+        for i in 1..n {
+            if i % 4 != 0 {
+                lower[i * (i - 1) / 2 + i - 1] = 0.0;
+            }
+        }
+        let thr = enclosing(n, &lower);
+        let want = brute_force(n, &lower, 1, thr, 2);
+        for storage in [DenseStorage::Auto, DenseStorage::Lower] {
+            for threads in [1usize, 2] {
+                let o = RipsOptions::new()
+                    .max_dim(1)
+                    .threads(threads)
+                    .dense_storage(storage);
+                let got = rips_lower_f64(n, &lower, &o).unwrap();
+                assert_eq!(sorted(&got, 1), want, "n {n} {storage:?} threads {threads}");
+            }
+        }
     }
 }

@@ -8,6 +8,7 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
+use ripser_rs::DenseStorage;
 use ripser_rs::input::{InputFormat, parse_reader};
 use ripser_rs::report::{ReportSettings, ripser_report};
 
@@ -53,6 +54,10 @@ struct Args {
     /// reduction (exit code 1) as soon as its memory would exceed it.
     #[arg(long, value_name = "MB")]
     memory_cap_mb: Option<u64>,
+    /// How a dense matrix is held: auto (full rows up to 16384 points), lower (the lower triangle:
+    /// half the memory, slower), square (full rows). Same barcode either way.
+    #[arg(long, default_value = "auto", value_name = "FORM")]
+    dense_storage: String,
     /// Input file (standard input if absent).
     filename: Option<String>,
 }
@@ -104,6 +109,16 @@ fn run(args: &Args) -> Result<String, String> {
         None => parse_reader(std::io::stdin().lock(), format),
     }
     .map_err(|e| e.to_string())?;
+    let dense_storage = match args.dense_storage.as_str() {
+        "auto" => DenseStorage::Auto,
+        "lower" => DenseStorage::Lower,
+        "square" => DenseStorage::Square,
+        other => {
+            return Err(format!(
+                "unknown dense storage '{other}' (auto, lower or square)"
+            ));
+        }
+    };
     let settings = ReportSettings {
         dim: args.dim,
         threshold: args.threshold,
@@ -117,6 +132,7 @@ fn run(args: &Args) -> Result<String, String> {
             .map_or(ripser_rs::DEFAULT_MEMORY_CAP_BYTES, |mb| {
                 mb.saturating_mul(1 << 20)
             }),
+        dense_storage,
     };
     let (text, bars) = ripser_report(&input, &settings).map_err(|e| e.to_string())?;
     if !args.json {
