@@ -11,6 +11,8 @@
 
 use rayon::prelude::*;
 
+mod concurrent;
+
 use crate::adjacency_bits::{AdjacencyBits, EdgeSource, MAX_BITS_VERTICES};
 use crate::barcodes::{Cocycle, CocycleEntry, Interval};
 use crate::binomial::BinomialTable;
@@ -669,6 +671,14 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             adj_claim.set(meter, vec_bytes::<u64>(self.n * self.n.div_ceil(64)))?;
         }
         let mut adj = use_bits.then(|| AdjacencyBits::new(self.n, edge_lists, self.binom));
+        if threads > 1 && !keep_v_for_cocycles {
+            let pairs = self.compute_pairs_concurrent(
+                dim, cols, map, map_claim, threads, &mut adj, edge_lists, meter,
+            );
+            drop(adj);
+            adj_claim.release(meter);
+            return pairs;
+        }
         let key_of = |a: usize, b: usize| self.cx.edge_length(a, b).key();
         let mut pairs = Pairs {
             outcomes: Vec::new(),
@@ -838,6 +848,8 @@ impl Pairs {
 
 /// Edges added to the bit matrix at a time by the apparent-edge filter of dimension 0.
 const APPARENT_BLOCK: usize = 512;
+/// The same with threads (a block's tests run in parallel).
+const APPARENT_BLOCK_PARALLEL: usize = 1 << 14;
 
 /// Sorts columns in Ripser's processing order: diameter descending, index ascending.
 fn sort_columns(cols: &mut [(u64, u64)], threads: usize) {
@@ -937,16 +949,38 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
     let keep_apparent = params.max_dim == 1;
     let mut apparent: Vec<(u32, u32)> = Vec::new();
     let mut apparent_claim = Claim::default();
+    // With threads, the tests of a block run in parallel (for every edge of the block: the
+    // few spanning-tree edges among them are tested in vain).
+    let block = if params.threads > 1 {
+        APPARENT_BLOCK_PARALLEL
+    } else {
+        APPARENT_BLOCK
+    };
+    let mut flags: Vec<bool> = Vec::new();
+    if params.threads > 1 && adj.is_some() {
+        bits_claim.grow_by(meter, vec_bytes::<bool>(block))?;
+    }
     let mut hi = edges.len();
     while hi > 0 {
-        let mut lo = hi.saturating_sub(APPARENT_BLOCK);
+        let mut lo = hi.saturating_sub(block);
         while lo > 0 && edges[lo - 1].0 == edges[lo].0 {
             lo -= 1;
         }
         if let Some(a) = adj.as_mut() {
             a.add_up_to(edges[lo].0, &edges[lo..hi], binom, n);
         }
-        for &(key, idx) in edges[lo..hi].iter().rev() {
+        flags.clear();
+        if let (true, Some(a)) = (params.threads > 1, adj.as_ref()) {
+            edges[lo..hi]
+                .par_iter()
+                .with_min_len(256)
+                .map_init(
+                    || (Vec::new(), Vec::new(), Vec::new()),
+                    |(vs, tv, fv), &(key, idx)| red.is_apparent_edge(key, idx, a, vs, tv, fv),
+                )
+                .collect_into_vec(&mut flags);
+        }
+        for (off, &(key, idx)) in edges[lo..hi].iter().enumerate().rev() {
             binom.vertices(idx, 1, n, &mut verts);
             let (u, v) = (uf.find(verts[0]), uf.find(verts[1]));
             if u != v {
@@ -960,9 +994,14 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
                     });
                 }
             } else if params.max_dim >= 1 {
-                if adj.as_ref().is_some_and(|a| {
-                    red.is_apparent_edge(key, idx, a, &mut verts, &mut tv, &mut fv)
-                }) {
+                let apparent_edge = match (flags.get(off), adj.as_ref()) {
+                    (Some(&f), _) => f,
+                    (None, Some(a)) => {
+                        red.is_apparent_edge(key, idx, a, &mut verts, &mut tv, &mut fv)
+                    }
+                    (None, None) => false,
+                };
+                if apparent_edge {
                     if keep_apparent {
                         if apparent.len() == apparent.capacity() {
                             let cap = grown_capacity(apparent.capacity(), apparent.len() + 1);

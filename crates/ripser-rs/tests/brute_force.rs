@@ -225,6 +225,17 @@ proptest! {
             let got = rips_lower_f64(n, &lower, &o).unwrap();
             prop_assert_eq!(&got, &base);
         }
+        // Without cocycles, threads run the concurrent reduction: the same intervals in the same
+        // order.
+        let plain = rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dims).modulus(p)).unwrap();
+        for threads in [2usize, 3, 8] {
+            let o = RipsOptions::new().max_dim(dims).modulus(p).threads(threads);
+            let got = rips_lower_f64(n, &lower, &o).unwrap();
+            prop_assert_eq!(&got, &plain);
+            for d in 0..=dims {
+                prop_assert_eq!(got.intervals(d), base.intervals(d));
+            }
+        }
     }
 
     #[test]
@@ -267,6 +278,19 @@ fn larger_random_inputs_thread_invariant() {
                 base,
                 "n {n} lower storage"
             );
+        }
+        // The concurrent reduction (no cocycles), with more workers than cores so that
+        // columns are taken over and resumed: the same intervals in the same order.
+        for threads in [2usize, 4, 8] {
+            let c = o.clone().cocycles(false).threads(threads);
+            let got = rips_lower_f64(n, &lower, &c).unwrap();
+            for d in 0..=2 {
+                assert_eq!(
+                    got.intervals(d),
+                    base.intervals(d),
+                    "n {n} threads {threads} dim {d}"
+                );
+            }
         }
     }
 }

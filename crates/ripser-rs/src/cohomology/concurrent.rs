@@ -1,0 +1,446 @@
+//! Concurrent column reduction (threads > 1, no cocycles), in the style of the lock-free
+//! reductions of Morozov and Nigmetov (2020) and giotto-ph: every worker takes the next column,
+//! reduces it against the pivots claimed *so far*, and claims its pivot in a sharded table. When
+//! a column meets a pivot claimed by a column that comes later in the processing order, it takes
+//! the pivot over and the later column goes back to the queue, to be resumed from its reduction
+//! column. Each column is reduced by left-to-right additions only, and a column's snapshot is
+//! added exactly as it was when it claimed the pivot, so the table ends up holding the pivots of
+//! a reduced matrix: those are unique, and so is the barcode, for any thread count and schedule.
+//!
+//! The reduction columns themselves (and with them the cocycles) may differ from the sequential
+//! ones, so cocycles use the blocked scheme of [`Reducer::compute_pairs`].
+//!
+//! Columns are taken in phases of consecutive columns: a column of a later phase never takes a
+//! pivot over from an earlier phase, and between phases the bit matrix of the emergent-pair test
+//! shrinks to the next phase's longest edge.
+
+use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use super::{ColumnStore, Pairs, Reducer, VEntry, Workspace};
+use crate::adjacency_bits::{AdjacencyBits, EdgeSource};
+use crate::complex::{Complex, IndexCursor};
+use crate::heap_entry::HeapEntry;
+use crate::memory_meter::{Claim, MemoryMeter, OverCap, map_bytes, vec_bytes};
+use crate::pivot_map::{IndexHasher, PivotMap, pack_pivot};
+use crate::value::Value;
+
+/// Columns per phase.
+const PHASE: usize = 1 << 14;
+/// Shards of the pivot table (a power of two).
+const SHARDS: usize = 64;
+/// Bytes counted per table entry (key, owner, hash-map overhead).
+const ENTRY_BYTES: u64 = 64;
+
+/// The column that owns a pivot: its position, the pivot's length key and coefficient in its
+/// reduced coboundary, and its reduction column when it claimed the pivot (its own simplex
+/// first).
+struct Owner {
+    col: usize,
+    key: u64,
+    coef: u32,
+    v: Arc<[VEntry]>,
+}
+
+/// An earlier owner's pivot coefficient and reduction column.
+type Snapshot = (u32, Arc<[VEntry]>);
+
+type Shard = HashMap<u64, Owner, BuildHasherDefault<IndexHasher>>;
+
+struct Table {
+    shards: Vec<Mutex<Shard>>,
+}
+
+/// Locks `m`; a poisoned lock only means that another worker panicked, which the pool reports.
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl Table {
+    fn new() -> Self {
+        Self {
+            shards: (0..SHARDS).map(|_| Mutex::new(Shard::default())).collect(),
+        }
+    }
+    /// The locked shard of pivot `p`.
+    fn lock(&self, p: u64) -> MutexGuard<'_, Shard> {
+        let s = (p.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58) as usize % SHARDS;
+        lock(&self.shards[s])
+    }
+}
+
+/// A column to (re)start: fresh, or resumed from the reduction column it had when another
+/// column took its pivot over.
+enum Task {
+    Fresh(usize),
+    Resume(usize, Arc<[VEntry]>),
+}
+
+/// Shared state of one phase.
+struct Phase<'t> {
+    table: &'t Table,
+    next: AtomicUsize,
+    end: usize,
+    requeue: Mutex<Vec<Task>>,
+    active: AtomicUsize,
+    failed: AtomicBool,
+    essential: Mutex<Vec<usize>>,
+    /// Bytes claimed for the snapshots and table entries.
+    held: &'t AtomicU64,
+}
+
+impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
+    /// Reduces the columns of dimension `dim` concurrently on `threads` tasks of the current
+    /// pool; returns the same pairs (and fills `map` with the same pivots) as the sequential
+    /// reduction, without stored reduction columns.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn compute_pairs_concurrent(
+        &self,
+        dim: usize,
+        cols: &[(u64, u64)],
+        map: &mut PivotMap,
+        map_claim: &mut Claim,
+        threads: usize,
+        adj: &mut Option<AdjacencyBits>,
+        edge_lists: &EdgeSource<'_>,
+        meter: &MemoryMeter,
+    ) -> Result<Pairs, OverCap> {
+        let table = Table::new();
+        let held = AtomicU64::new(0);
+        let mut essential = Vec::new();
+        let key_of = |a: usize, b: usize| self.cx.edge_length(a, b).key();
+        let mut start = 0;
+        let mut failed = false;
+        while start < cols.len() {
+            let end = (start + PHASE).min(cols.len());
+            if let Some(a) = adj.as_mut() {
+                a.shrink_to(cols[start].0, edge_lists, self.binom, self.n, key_of);
+            }
+            let phase = Phase {
+                table: &table,
+                next: AtomicUsize::new(start),
+                end,
+                requeue: Mutex::new(Vec::new()),
+                active: AtomicUsize::new(0),
+                failed: AtomicBool::new(false),
+                essential: Mutex::new(Vec::new()),
+                held: &held,
+            };
+            let adj_ro = adj.as_ref();
+            rayon::scope(|s| {
+                for _ in 0..threads {
+                    s.spawn(|_| self.worker(dim, cols, &phase, adj_ro, meter));
+                }
+            });
+            essential.extend(
+                phase
+                    .essential
+                    .into_inner()
+                    .unwrap_or_else(|e| e.into_inner()),
+            );
+            if phase.failed.load(Ordering::Relaxed) {
+                failed = true;
+                break;
+            }
+            start = end;
+        }
+        let result = if failed {
+            Err(OverCap)
+        } else {
+            self.collect_pairs(cols, &table, essential, map, map_claim, meter)
+        };
+        drop(table);
+        meter.shrink(held.load(Ordering::Relaxed));
+        result
+    }
+
+    /// The pairs of the final table, in column order (as the sequential reduction records them).
+    fn collect_pairs(
+        &self,
+        cols: &[(u64, u64)],
+        table: &Table,
+        essential: Vec<usize>,
+        map: &mut PivotMap,
+        map_claim: &mut Claim,
+        meter: &MemoryMeter,
+    ) -> Result<Pairs, OverCap> {
+        let entries: usize = table.shards.iter().map(|s| lock(s).len()).sum();
+        map_claim.at_least(meter, map_bytes(entries, 16))?;
+        map.reserve(entries);
+        let mut claim = Claim::default();
+        claim.set(meter, vec_bytes::<(usize, u64)>(entries + essential.len()))?;
+        let mut outcomes: Vec<(usize, u64)> = Vec::with_capacity(entries + essential.len());
+        for shard in &table.shards {
+            for (&p, o) in lock(shard).iter() {
+                map.insert(p, pack_pivot(o.col, o.coef));
+                if o.key > cols[o.col].0 {
+                    outcomes.push((o.col, o.key));
+                }
+            }
+        }
+        outcomes.extend(essential.into_iter().map(|j| (j, u64::MAX)));
+        outcomes.sort_unstable();
+        Ok(Pairs {
+            outcomes,
+            store: ColumnStore::default(),
+            essential_v: Vec::new(),
+            claim,
+        })
+    }
+
+    /// One worker: takes columns (resumed ones first) until the phase has none left and no
+    /// worker holds one (a holder may still send a column back).
+    fn worker(
+        &self,
+        dim: usize,
+        cols: &[(u64, u64)],
+        phase: &Phase<'_>,
+        adj: Option<&AdjacencyBits>,
+        meter: &MemoryMeter,
+    ) {
+        let mut ws = Workspace::new(meter);
+        loop {
+            if phase.failed.load(Ordering::Relaxed) {
+                return;
+            }
+            // Counted as active before looking, so that "nobody active and nothing queued"
+            // means the phase is done.
+            phase.active.fetch_add(1, Ordering::SeqCst);
+            let task = lock(&phase.requeue).pop().or_else(|| {
+                let j = phase.next.fetch_add(1, Ordering::SeqCst);
+                (j < phase.end).then_some(Task::Fresh(j))
+            });
+            let Some(task) = task else {
+                phase.active.fetch_sub(1, Ordering::SeqCst);
+                if phase.active.load(Ordering::SeqCst) == 0 && lock(&phase.requeue).is_empty() {
+                    return;
+                }
+                std::thread::yield_now();
+                continue;
+            };
+            if self.run_task(&mut ws, dim, cols, phase, adj, task).is_err() {
+                phase.failed.store(true, Ordering::Relaxed);
+            }
+            phase.active.fetch_sub(1, Ordering::SeqCst);
+        }
+    }
+
+    /// Claims pivot `pv` for column `j` unless an earlier column owns it (then returns that
+    /// owner's coefficient and snapshot); a later owner is sent back to the queue.
+    fn claim(
+        &self,
+        ws: &mut Workspace<V::Entry>,
+        phase: &Phase<'_>,
+        cols: &[(u64, u64)],
+        j: usize,
+        pv: V::Entry,
+    ) -> Result<Option<Snapshot>, OverCap> {
+        {
+            let shard = phase.table.lock(pv.idx());
+            if let Some(o) = shard.get(&pv.idx())
+                && o.col < j
+            {
+                return Ok(Some((o.coef, o.v.clone())));
+            }
+        }
+        // The snapshot: the column's own simplex, then its (combined) reduction column.
+        self.drain_reduction(ws)?;
+        let bytes = vec_bytes::<VEntry>(ws.v_out.len() + 1) + ENTRY_BYTES;
+        ws.meter.grow(bytes)?;
+        phase.held.fetch_add(bytes, Ordering::Relaxed);
+        let (key, idx) = cols[j];
+        let mut v = Vec::with_capacity(ws.v_out.len() + 1);
+        v.push(VEntry { key, idx, coef: 1 });
+        v.extend_from_slice(&ws.v_out);
+        let v: Arc<[VEntry]> = v.into();
+        let mut shard = phase.table.lock(pv.idx());
+        match shard.get_mut(&pv.idx()) {
+            Some(o) if o.col < j => {
+                // Claimed by an earlier column in the meantime: put the reduction column back.
+                let got = (o.coef, o.v.clone());
+                drop(shard);
+                for e in &v[1..] {
+                    ws.red.push(V::Entry::new(e.key, e.idx, e.coef));
+                }
+                return Ok(Some(got));
+            }
+            Some(o) => {
+                let old = std::mem::replace(
+                    o,
+                    Owner {
+                        col: j,
+                        key: pv.key(),
+                        coef: pv.coef(),
+                        v,
+                    },
+                );
+                drop(shard);
+                lock(&phase.requeue).push(Task::Resume(old.col, old.v));
+            }
+            None => {
+                shard.insert(
+                    pv.idx(),
+                    Owner {
+                        col: j,
+                        key: pv.key(),
+                        coef: pv.coef(),
+                        v,
+                    },
+                );
+            }
+        }
+        Ok(None)
+    }
+
+    /// Reduces one column until it owns its pivot or is zero.
+    fn run_task(
+        &self,
+        ws: &mut Workspace<V::Entry>,
+        dim: usize,
+        cols: &[(u64, u64)],
+        phase: &Phase<'_>,
+        adj: Option<&AdjacencyBits>,
+        task: Task,
+    ) -> Result<(), OverCap> {
+        ws.cob.clear();
+        ws.red.clear();
+        let j = match task {
+            Task::Fresh(j) => {
+                let (key, idx) = cols[j];
+                if let Some((ci, coef)) = self.first_equal_cofacet(ws, key, idx, dim, adj) {
+                    let zaf = self.zero_apparent_facet(
+                        key,
+                        ci,
+                        dim + 1,
+                        &mut ws.tverts,
+                        &mut ws.fverts,
+                        adj,
+                    );
+                    if zaf.is_some_and(|(f, _)| f == idx) {
+                        // A zero-apparent pair: nothing to record.
+                        return Ok(());
+                    }
+                    if zaf.is_none()
+                        && self
+                            .claim(ws, phase, cols, j, V::Entry::new(key, ci, coef))?
+                            .is_none()
+                    {
+                        // An emergent pair.
+                        return Ok(());
+                    }
+                    ws.red.clear();
+                }
+                self.add_simplex_coboundary(ws, key, idx, 1, dim)?;
+                j
+            }
+            Task::Resume(j, v) => {
+                for (q, e) in v.iter().enumerate() {
+                    if q > 0 {
+                        ws.reserve_red(1)?;
+                        ws.red.push(V::Entry::new(e.key, e.idx, e.coef));
+                    }
+                    self.add_simplex_coboundary(ws, e.key, e.idx, e.coef, dim)?;
+                }
+                j
+            }
+        };
+        let mut pivot = self.get_pivot(&mut ws.cob);
+        while let Some(pv) = pivot {
+            let owner = {
+                let shard = phase.table.lock(pv.idx());
+                shard
+                    .get(&pv.idx())
+                    .filter(|o| o.col < j)
+                    .map(|o| (o.coef, o.v.clone()))
+            };
+            let owner = match owner {
+                Some(o) => Some(o),
+                None => {
+                    let zaf = self.zero_apparent_facet(
+                        pv.key(),
+                        pv.idx(),
+                        dim + 1,
+                        &mut ws.tverts,
+                        &mut ws.fverts,
+                        adj,
+                    );
+                    if let Some((fidx, cf)) = zaf {
+                        // Paired with its zero-apparent facet, whose reduction column is the facet.
+                        let factor = self.neg(self.mul(pv.coef(), self.inverse[cf as usize]));
+                        ws.reserve_red(1)?;
+                        ws.red.push(V::Entry::new(pv.key(), fidx, factor));
+                        self.add_simplex_coboundary(ws, pv.key(), fidx, factor, dim)?;
+                        pivot = self.get_pivot(&mut ws.cob);
+                        continue;
+                    }
+                    self.claim(ws, phase, cols, j, pv)?
+                }
+            };
+            let Some((ocoef, v)) = owner else {
+                return Ok(());
+            };
+            let factor = self.neg(self.mul(pv.coef(), self.inverse[ocoef as usize]));
+            ws.reserve_red(v.len())?;
+            for e in v.iter() {
+                let c = self.mul(e.coef, factor);
+                ws.red.push(V::Entry::new(e.key, e.idx, c));
+                self.add_simplex_coboundary(ws, e.key, e.idx, c, dim)?;
+            }
+            pivot = self.get_pivot(&mut ws.cob);
+        }
+        lock(&phase.essential).push(j);
+        Ok(())
+    }
+
+    /// `a b mod p`.
+    #[inline]
+    fn mul(&self, a: u32, b: u32) -> u32 {
+        ((u64::from(a) * u64::from(b)) % u64::from(self.p)) as u32
+    }
+
+    /// The filtration-first cofacet of equal diameter of the simplex `(key, idx)` (the emergent
+    /// pair candidate) and its coefficient in the coboundary.
+    fn first_equal_cofacet(
+        &self,
+        ws: &mut Workspace<V::Entry>,
+        key: u64,
+        idx: u64,
+        dim: usize,
+        adj: Option<&AdjacencyBits>,
+    ) -> Option<(u64, u32)> {
+        self.binom.vertices(idx, dim, self.n, &mut ws.verts);
+        let verts: &[usize] = &ws.verts;
+        let d = V::from_key(key);
+        let sign = |odd: bool| if odd { self.p - 1 } else { 1 };
+        let mut found = None;
+        if let Some(adj) = adj.filter(|a| a.holds_all_up_to(key)) {
+            adj.for_each_common_desc(verts, |w| {
+                let mut cd = d;
+                for &v in verts {
+                    cd = cd.vmax(self.cx.edge_length(w, v));
+                }
+                if cd.key() == key {
+                    let mut cur = IndexCursor::new(idx);
+                    cur.advance(verts, w, self.binom);
+                    found = Some((cur.index(w, dim, self.binom), sign(cur.t % 2 == 1)));
+                    false
+                } else {
+                    true
+                }
+            });
+            return found;
+        }
+        self.cx
+            .for_each_cofacet(verts, d, idx, self.thr, self.binom, false, |cd, i, odd| {
+                if cd.key() == key {
+                    found = Some((i, sign(odd)));
+                    false
+                } else {
+                    true
+                }
+            });
+        found
+    }
+}
