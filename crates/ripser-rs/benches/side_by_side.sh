@@ -27,6 +27,7 @@
 #                                             printing the barcode in Ripser's format, TOOL one of
 #                                             ripserpy, gudhi, gudhi-collapse)
 #   TOOLS         tools to run (default: rs rs-collapse ripser-cpp ripserpy gudhi-collapse gudhi holos holos-collapse;
+#                 also available: rs-t2, rs-collapse-t2 and holos-t2, the same with --threads 2;
 #                 tools whose binary is not configured are skipped)
 #   SKIP          space-separated NAME.TOOL pairs not to run (e.g. runs known to exceed the limits)
 #   TIMEOUT       seconds per run (default 600)
@@ -160,10 +161,13 @@ for name in "$@"; do
                 [ -s "$OUT/$name.rs.out" ] && ref=$OUT/$name.rs.out ;;
             rs-collapse) run "$name" rs-collapse "$ref" "$RIPSER_RS" --format $fmt --dim $dim --threads 1 --collapse "$file"
                 [ -z "$ref" ] && [ -s "$OUT/$name.rs-collapse.out" ] && ref=$OUT/$name.rs-collapse.out ;;
+            rs-t2) run "$name" rs-t2 "$ref" "$RIPSER_RS" --format $fmt --dim $dim --threads 2 "$file" ;;
+            rs-collapse-t2) run "$name" rs-collapse-t2 "$ref" "$RIPSER_RS" --format $fmt --dim $dim --threads 2 --collapse "$file" ;;
             ripser-cpp) [ -n "$RIPSER_CPP" ] && run "$name" ripser-cpp "$ref" "$RIPSER_CPP" --format $fmt --dim $dim "$file" ;;
             ripserpy | gudhi | gudhi-collapse)
                 [ -n "$PEERS_PY" ] && run "$name" $tool "$ref" "$PEERS_PY" "$PEERS_DRIVER" $tool $kind $dim "$npy" ;;
             holos) [ -n "$HOLOS" ] && run "$name" holos "$ref" "$HOLOS" --format $fmt --dim $dim --threads 1 "$file" ;;
+            holos-t2) [ -n "$HOLOS" ] && run "$name" holos-t2 "$ref" "$HOLOS" --format $fmt --dim $dim --threads 2 "$file" ;;
             holos-collapse) [ -n "$HOLOS" ] && run "$name" holos-collapse "$ref" "$HOLOS" --format $fmt --dim $dim --threads 1 --collapse-edges "$file" ;;
             *) echo "unknown tool $tool" >&2 ;;
         esac

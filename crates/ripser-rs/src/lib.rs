@@ -38,13 +38,26 @@
 //! (each thread has its own working heaps); a computation that succeeds gives the same barcode
 //! for every thread count and every cap.
 //!
-//! Parallelism: [`RipsOptions::threads`] builds a local rayon pool. Columns are reduced in
-//! parallel blocks against the pivots known at the start of the block and committed in order;
-//! a column whose pivot an earlier column of the block has taken is redone against the pivots
-//! committed so far, so the barcode and the cocycles are identical for every thread count. The edge collapse runs its domination tests in parallel batches against the
-//! graph at the start of the batch, refusing any test that would read what an earlier edge of
-//! the batch changes; results are committed in order and refused tests redone, so the collapsed
-//! graph is also independent of the thread count.
+//! Dense storage: a dense matrix of at most 16 384 points is expanded to full rows (in place,
+//! `4 n^2` bytes in `f32`), so that enumerating the cofacets of a simplex streams its vertices'
+//! rows; [`RipsOptions::dense_storage`] keeps the lower triangle instead (half the memory, slower).
+//! Edges that form a zero-apparent pair with a triangle (almost all of them in a point cloud) are
+//! recognised during the dimension-0 pass with a bit-matrix AND and never become columns.
+//!
+//! Parallelism: [`RipsOptions::threads`] builds a local rayon pool. Without cocycles the columns
+//! are reduced concurrently: each worker reduces the next column against the pivots claimed so
+//! far and claims its pivot in a sharded table, taking it over from a later column if needed
+//! (that column is resumed from its reduction column). The pivots of the final table are those
+//! of a reduced matrix, which are unique, so the barcode and the order of its intervals are the
+//! same for every thread count. With cocycles (whose representatives depend on the reduction
+//! columns) columns are reduced in parallel blocks against the pivots known at the start of the
+//! block and committed in order, and a column whose pivot an earlier column of the block has
+//! taken is redone, so the cocycles are identical for every thread count too. The apparent-edge
+//! tests of dimension 0 and the assembly of the next dimension's columns also run in parallel.
+//! The edge collapse runs its domination tests in parallel batches against the graph at the
+//! start of the batch only with [`RipsOptions::parallel_collapse`], refusing any test that would
+//! read what an earlier edge of the batch changes; results are committed in order and refused
+//! tests redone, so the collapsed graph is also independent of the thread count.
 //!
 //! ```
 //! // Four points on a square of side 1 (diagonals sqrt 2): one H1 class [1, sqrt 2).

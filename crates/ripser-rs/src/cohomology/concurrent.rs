@@ -29,6 +29,8 @@ use crate::value::Value;
 
 /// Columns per phase.
 const PHASE: usize = 1 << 14;
+/// Longest run of consecutive fresh columns a worker takes at once.
+const MAX_RUN: usize = 64;
 /// Shards of the pivot table (a power of two).
 const SHARDS: usize = 64;
 /// Bytes counted per table entry (key, owner, hash-map overhead).
@@ -84,11 +86,59 @@ struct Phase<'t> {
     next: AtomicUsize,
     end: usize,
     requeue: Mutex<Vec<Task>>,
-    active: AtomicUsize,
+    /// Length of `requeue` (read without the lock).
+    queued: AtomicUsize,
+    /// Workers not idle (all of them at the start).
+    busy: AtomicUsize,
+    workers: usize,
     failed: AtomicBool,
     essential: Mutex<Vec<usize>>,
     /// Bytes claimed for the snapshots and table entries.
     held: &'t AtomicU64,
+}
+
+/// An addition of `factor` times the reduced columns of some simplices (with their
+/// coefficients) to a working coboundary.
+struct Addition {
+    summands: Summands,
+    factor: u32,
+}
+
+enum Summands {
+    /// An owner's snapshot.
+    Shared(Arc<[VEntry]>),
+    /// A zero-apparent facet.
+    Single(VEntry),
+}
+
+impl Addition {
+    fn entries(&self) -> &[VEntry] {
+        match &self.summands {
+            Summands::Shared(v) => v,
+            Summands::Single(e) => std::slice::from_ref(e),
+        }
+    }
+}
+
+impl Phase<'_> {
+    /// Queues a column that lost its pivot.
+    fn push(&self, t: Task) {
+        let mut q = lock(&self.requeue);
+        q.push(t);
+        self.queued.fetch_add(1, Ordering::SeqCst);
+    }
+    /// A queued column, if any (the lock is taken only when the count says there is one).
+    fn pop(&self) -> Option<Task> {
+        if self.queued.load(Ordering::SeqCst) == 0 {
+            return None;
+        }
+        let mut q = lock(&self.requeue);
+        let t = q.pop();
+        if t.is_some() {
+            self.queued.fetch_sub(1, Ordering::SeqCst);
+        }
+        t
+    }
 }
 
 impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
@@ -123,7 +173,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 next: AtomicUsize::new(start),
                 end,
                 requeue: Mutex::new(Vec::new()),
-                active: AtomicUsize::new(0),
+                queued: AtomicUsize::new(0),
+                busy: AtomicUsize::new(threads),
+                workers: threads,
                 failed: AtomicBool::new(false),
                 essential: Mutex::new(Vec::new()),
                 held: &held,
@@ -190,8 +242,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         })
     }
 
-    /// One worker: takes columns (resumed ones first) until the phase has none left and no
-    /// worker holds one (a holder may still send a column back).
+    /// One worker: takes columns (resumed ones first; fresh ones in small runs of consecutive
+    /// columns) until the phase has none left and no worker is busy (a busy worker may still
+    /// send a column back to the queue).
     fn worker(
         &self,
         dim: usize,
@@ -201,29 +254,40 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         meter: &MemoryMeter,
     ) {
         let mut ws = Workspace::new(meter);
+        let mut run = 0..0;
         loop {
             if phase.failed.load(Ordering::Relaxed) {
                 return;
             }
-            // Counted as active before looking, so that "nobody active and nothing queued"
-            // means the phase is done.
-            phase.active.fetch_add(1, Ordering::SeqCst);
-            let task = lock(&phase.requeue).pop().or_else(|| {
-                let j = phase.next.fetch_add(1, Ordering::SeqCst);
-                (j < phase.end).then_some(Task::Fresh(j))
+            let task = phase.pop().or_else(|| {
+                if run.is_empty() {
+                    // Guided runs: long while many columns remain, single columns at the end.
+                    let left = phase.end.saturating_sub(phase.next.load(Ordering::Relaxed));
+                    let len = (left / (8 * phase.workers)).clamp(1, MAX_RUN);
+                    let a = phase.next.fetch_add(len, Ordering::SeqCst);
+                    run = a.min(phase.end)..(a + len).min(phase.end);
+                }
+                run.next().map(Task::Fresh)
             });
-            let Some(task) = task else {
-                phase.active.fetch_sub(1, Ordering::SeqCst);
-                if phase.active.load(Ordering::SeqCst) == 0 && lock(&phase.requeue).is_empty() {
+            if let Some(task) = task {
+                if self.run_task(&mut ws, dim, cols, phase, adj, task).is_err() {
+                    phase.failed.store(true, Ordering::Relaxed);
+                }
+                continue;
+            }
+            // Idle: the phase is done once no worker is busy and nothing is queued (only a busy
+            // worker queues a column, and it looks at the queue again before going idle).
+            phase.busy.fetch_sub(1, Ordering::SeqCst);
+            loop {
+                if phase.queued.load(Ordering::SeqCst) > 0 {
+                    phase.busy.fetch_add(1, Ordering::SeqCst);
+                    break;
+                }
+                if phase.busy.load(Ordering::SeqCst) == 0 || phase.failed.load(Ordering::Relaxed) {
                     return;
                 }
                 std::thread::yield_now();
-                continue;
-            };
-            if self.run_task(&mut ws, dim, cols, phase, adj, task).is_err() {
-                phase.failed.store(true, Ordering::Relaxed);
             }
-            phase.active.fetch_sub(1, Ordering::SeqCst);
         }
     }
 
@@ -277,7 +341,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                     },
                 );
                 drop(shard);
-                lock(&phase.requeue).push(Task::Resume(old.col, old.v));
+                phase.push(Task::Resume(old.col, old.v));
             }
             None => {
                 shard.insert(
@@ -348,50 +412,82 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         };
         let mut pivot = self.get_pivot(&mut ws.cob);
         while let Some(pv) = pivot {
-            let owner = {
-                let shard = phase.table.lock(pv.idx());
-                shard
-                    .get(&pv.idx())
-                    .filter(|o| o.col < j)
-                    .map(|o| (o.coef, o.v.clone()))
-            };
-            let owner = match owner {
-                Some(o) => Some(o),
-                None => {
-                    let zaf = self.zero_apparent_facet(
-                        pv.key(),
-                        pv.idx(),
-                        dim + 1,
-                        &mut ws.tverts,
-                        &mut ws.fverts,
-                        adj,
-                    );
-                    if let Some((fidx, cf)) = zaf {
-                        // Paired with its zero-apparent facet, whose reduction column is the facet.
-                        let factor = self.neg(self.mul(pv.coef(), self.inverse[cf as usize]));
-                        ws.reserve_red(1)?;
-                        ws.red.push(V::Entry::new(pv.key(), fidx, factor));
-                        self.add_simplex_coboundary(ws, pv.key(), fidx, factor, dim)?;
-                        pivot = self.get_pivot(&mut ws.cob);
-                        continue;
-                    }
-                    self.claim(ws, phase, cols, j, pv)?
-                }
-            };
-            let Some((ocoef, v)) = owner else {
+            let Some(add) = self.next_addition(ws, dim, cols, phase, adj, j, pv)? else {
                 return Ok(());
             };
-            let factor = self.neg(self.mul(pv.coef(), self.inverse[ocoef as usize]));
-            ws.reserve_red(v.len())?;
-            for e in v.iter() {
-                let c = self.mul(e.coef, factor);
-                ws.red.push(V::Entry::new(e.key, e.idx, c));
+            for e in add.entries() {
+                let c = self.mul(e.coef, add.factor);
                 self.add_simplex_coboundary(ws, e.key, e.idx, c, dim)?;
             }
             pivot = self.get_pivot(&mut ws.cob);
         }
         lock(&phase.essential).push(j);
         Ok(())
+    }
+
+    /// What column `j` adds at its pivot `pv`: an earlier owner's snapshot or a zero-apparent
+    /// facet (their entries are pushed onto the reduction column `ws.red`), or nothing when `j`
+    /// has claimed `pv`.
+    #[allow(clippy::too_many_arguments)]
+    fn next_addition(
+        &self,
+        ws: &mut Workspace<V::Entry>,
+        dim: usize,
+        cols: &[(u64, u64)],
+        phase: &Phase<'_>,
+        adj: Option<&AdjacencyBits>,
+        j: usize,
+        pv: V::Entry,
+    ) -> Result<Option<Addition>, OverCap> {
+        let owner = {
+            let shard = phase.table.lock(pv.idx());
+            shard
+                .get(&pv.idx())
+                .filter(|o| o.col < j)
+                .map(|o| (o.coef, o.v.clone()))
+        };
+        let (ocoef, v) = match owner {
+            Some(o) => o,
+            None => {
+                let zaf = self.zero_apparent_facet(
+                    pv.key(),
+                    pv.idx(),
+                    dim + 1,
+                    &mut ws.tverts,
+                    &mut ws.fverts,
+                    adj,
+                );
+                if let Some((fidx, cf)) = zaf {
+                    // Paired with its zero-apparent facet, whose reduction column is the facet.
+                    let factor = self.neg(self.mul(pv.coef(), self.inverse[cf as usize]));
+                    ws.reserve_red(1)?;
+                    ws.red.push(V::Entry::new(pv.key(), fidx, factor));
+                    let e = VEntry {
+                        key: pv.key(),
+                        idx: fidx,
+                        coef: 1,
+                    };
+                    return Ok(Some(Addition {
+                        summands: Summands::Single(e),
+                        factor,
+                    }));
+                }
+                match self.claim(ws, phase, cols, j, pv)? {
+                    None => return Ok(None),
+                    Some(o) => o,
+                }
+            }
+        };
+        let factor = self.neg(self.mul(pv.coef(), self.inverse[ocoef as usize]));
+        ws.reserve_red(v.len())?;
+        for e in v.iter() {
+            ws.red
+                .push(V::Entry::new(e.key, e.idx, self.mul(e.coef, factor)));
+        }
+        Ok(Some(Addition {
+            summands: Summands::Shared(v),
+            factor,
+        }))
     }
 
     /// `a b mod p`.
