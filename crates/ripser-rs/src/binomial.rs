@@ -102,6 +102,25 @@ impl BinomialTable {
 mod tests {
     use super::*;
 
+    /// Unranking finds the exact vertices for large n (every top vertex, the smallest, largest
+    /// and a middle triangle with each).
+    #[test]
+    fn triangle_unranking_large_n() {
+        let n = 1 << 16;
+        let t = BinomialTable::new(n, 4, 2).unwrap();
+        let mut out = Vec::new();
+        for c in 2..n {
+            for (b, a) in [(1, 0), (c - 1, c - 2), (c / 2 + 1, c / 3)] {
+                if !(c > b && b > a) {
+                    continue;
+                }
+                let idx = t.get(c, 3) + t.get(b, 2) + t.get(a, 1);
+                t.vertices(idx, 2, n, &mut out);
+                assert_eq!(out, vec![c, b, a]);
+            }
+        }
+    }
+
     #[test]
     fn roundtrip_vertices() {
         let t = BinomialTable::new(10, 4, 2).unwrap();

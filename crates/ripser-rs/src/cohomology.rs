@@ -304,6 +304,20 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             return None;
         }
         self.binom.vertices(idx, dim_t, self.n, tv);
+        self.zero_apparent_facet_of(key, idx, tv, fv, adj)
+    }
+
+    /// [`Self::zero_apparent_facet`] of the simplex `(key, idx)` with the vertices `tv`
+    /// (strictly decreasing, at least three).
+    fn zero_apparent_facet_of(
+        &self,
+        key: u64,
+        idx: u64,
+        tv: &[usize],
+        fv: &mut Vec<usize>,
+        adj: Option<&AdjacencyBits>,
+    ) -> Option<(u64, u32)> {
+        let dim_t = tv.len() - 1;
         // Facets in increasing index order (= decreasing filtration order among equal
         // diameters): remove the largest vertex first.
         let mut found = false;
@@ -358,14 +372,16 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 _ => None,
             };
         }
+        // Only cofacets of diameter `key` matter: bounding the enumeration by it (instead of
+        // the threshold) drops every other candidate at its first longer edge.
         self.cx.for_each_cofacet(
             fv,
             V::from_key(key),
             fidx,
-            self.thr,
+            V::from_key(key),
             self.binom,
             false,
-            |d, i, odd| {
+            |d, i, odd, _| {
                 if d.key() == key {
                     hit = Some((i, odd));
                     false
@@ -415,7 +431,8 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         let mut cur = IndexCursor::new(idx);
         cur.advance(verts, j, self.binom);
         let ci = cur.index(j, 1, self.binom);
-        self.zero_apparent_facet(key, ci, 2, tv, fv, Some(adj))
+        with_vertex(verts, j, tv);
+        self.zero_apparent_facet_of(key, ci, tv, fv, Some(adj))
             .is_some_and(|(f, _)| f == idx)
     }
 
@@ -439,7 +456,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             self.thr,
             self.binom,
             false,
-            |d, i, odd| {
+            |d, i, odd, _| {
                 buf.push(V::Entry::new(d.key(), i, if odd { neg } else { coef }));
                 true
             },
@@ -492,14 +509,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 cur.advance(verts, j, self.binom);
                 let ci = cur.index(j, dim, self.binom);
                 if !map.contains_key(&ci) {
-                    let zaf = self.zero_apparent_facet(
-                        key,
-                        ci,
-                        dim + 1,
-                        &mut ws.tverts,
-                        &mut ws.fverts,
-                        Some(adj),
-                    );
+                    with_vertex(verts, j, &mut ws.tverts);
+                    let zaf =
+                        self.zero_apparent_facet_of(key, ci, &ws.tverts, &mut ws.fverts, Some(adj));
                     let apparent = zaf.is_some_and(|(f, _)| f == idx);
                     if zaf.is_none() || apparent {
                         return Ok(Err((
@@ -515,19 +527,21 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         let buf = &mut ws.buf;
         let (tv, fv) = (&mut ws.tverts, &mut ws.fverts);
         let p = self.p;
+        let verts = &ws.verts;
         self.cx.for_each_cofacet(
-            &ws.verts,
+            verts,
             V::from_key(key),
             idx,
             self.thr,
             self.binom,
             false,
-            |d, i, odd| {
+            |d, i, odd, j| {
                 let k = d.key();
                 let item = V::Entry::new(k, i, if odd { p - 1 } else { 1 });
                 if check_emergent && k == key {
                     if !map.contains_key(&i) {
-                        let zaf = self.zero_apparent_facet(key, i, dim + 1, tv, fv, None);
+                        with_vertex(verts, j, tv);
+                        let zaf = self.zero_apparent_facet_of(key, i, tv, fv, None);
                         let apparent = zaf.is_some_and(|(f, _)| f == idx);
                         if zaf.is_none() || apparent {
                             emergent = Some((item, apparent));
@@ -846,6 +860,16 @@ impl Pairs {
     }
 }
 
+/// `verts` (strictly decreasing) with `j` (not among them) inserted in its place, into `out`.
+#[inline]
+fn with_vertex(verts: &[usize], j: usize, out: &mut Vec<usize>) {
+    out.clear();
+    let at = verts.partition_point(|&v| v > j);
+    out.extend_from_slice(&verts[..at]);
+    out.push(j);
+    out.extend_from_slice(&verts[at..]);
+}
+
 /// Edges added to the bit matrix at a time by the apparent-edge filter of dimension 0.
 const APPARENT_BLOCK: usize = 512;
 /// The same with threads (a block's tests run in parallel).
@@ -1136,7 +1160,7 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
                     thr,
                     binom,
                     true,
-                    |d, i, _| {
+                    |d, i, _, j| {
                         let k = d.key();
                         if keep_all {
                             if a.all.len() == a.all.capacity() {
@@ -1151,11 +1175,14 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
                         }
                         // Clearing: skip the pivots of dimension `dim`, including those of the
                         // zero-apparent pairs (not in the map).
-                        if !map.contains_key(&i)
-                            && red
-                                .zero_apparent_facet(k, i, dim + 1, &mut tv, &mut fv, None)
+                        // (Only cofacets above `verts[0]`: the new vertex comes first.)
+                        if !map.contains_key(&i) && {
+                            tv.clear();
+                            tv.push(j);
+                            tv.extend_from_slice(&verts);
+                            red.zero_apparent_facet_of(k, i, &tv, &mut fv, None)
                                 .is_none()
-                        {
+                        } {
                             if a.cols.len() == a.cols.capacity() {
                                 let cap = grown_capacity(a.cols.capacity(), a.cols.len() + 1);
                                 let b = vec_bytes::<(u64, u64)>(cap - a.cols.capacity());

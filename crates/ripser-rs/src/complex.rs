@@ -16,11 +16,11 @@ pub(crate) trait Complex<V: Value>: Sync {
     /// All edges of length `<= thr` as `(length key, edge index)`, in no particular order, in a
     /// vector allocated with capacity `cap` (the caller's edge count).
     fn edge_keys(&self, thr: V, binom: &BinomialTable, cap: usize) -> Vec<(u64, u64)>;
-    /// Calls `f(diameter, index, odd_sign)` for each cofacet of diameter `<= thr` of the simplex with
-    /// vertices `verts` (strictly decreasing), diameter `diam` and index `idx`, in decreasing index
-    /// order. With `only_above`, only cofacets whose new vertex exceeds `verts[0]`. Stops as soon as
+    /// Calls `f(diameter, index, odd_sign, new_vertex)` for each cofacet of diameter `<= thr` of the
+    /// simplex with vertices `verts` (strictly decreasing), diameter `diam` and index `idx`, in
+    /// decreasing index order. With `only_above`, only cofacets whose new vertex exceeds `verts[0]`. Stops as soon as
     /// `f` returns `false`.
-    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+    fn for_each_cofacet<F: FnMut(V, u64, bool, usize) -> bool>(
         &self,
         verts: &[usize],
         diam: V,
@@ -127,7 +127,7 @@ impl<V: Value> Complex<V> for DenseLower<V> {
     }
 
     #[inline]
-    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+    fn for_each_cofacet<F: FnMut(V, u64, bool, usize) -> bool>(
         &self,
         verts: &[usize],
         diam: V,
@@ -158,7 +158,7 @@ impl<V: Value> Complex<V> for DenseLower<V> {
                     cd = d;
                 }
             }
-            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1) {
+            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1, j) {
                 return;
             }
         }
@@ -246,7 +246,7 @@ impl<V: Value> Complex<V> for DenseSquare<V> {
     }
 
     #[inline]
-    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+    fn for_each_cofacet<F: FnMut(V, u64, bool, usize) -> bool>(
         &self,
         verts: &[usize],
         diam: V,
@@ -277,6 +277,7 @@ impl<V: Value> Complex<V> for DenseSquare<V> {
                     diam.vmax(da).vmax(db),
                     cur.index(j, dim, binom),
                     cur.t % 2 == 1,
+                    j,
                 ) {
                     return;
                 }
@@ -300,7 +301,7 @@ impl<V: Value> Complex<V> for DenseSquare<V> {
                     cd = d;
                 }
             }
-            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1) {
+            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1, j) {
                 return;
             }
         }
@@ -376,7 +377,7 @@ impl<V: Value> Complex<V> for SparseGraph<V> {
     }
 
     #[inline]
-    fn for_each_cofacet<F: FnMut(V, u64, bool) -> bool>(
+    fn for_each_cofacet<F: FnMut(V, u64, bool, usize) -> bool>(
         &self,
         verts: &[usize],
         diam: V,
@@ -419,7 +420,7 @@ impl<V: Value> Complex<V> for SparseGraph<V> {
                     }
                 }
             }
-            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1) {
+            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1, j) {
                 return;
             }
         }

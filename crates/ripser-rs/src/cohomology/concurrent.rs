@@ -19,7 +19,7 @@ use std::hash::BuildHasherDefault;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use super::{ColumnStore, Pairs, Reducer, VEntry, Workspace};
+use super::{ColumnStore, Pairs, Reducer, VEntry, Workspace, with_vertex};
 use crate::adjacency_bits::{AdjacencyBits, EdgeSource};
 use crate::complex::{Complex, IndexCursor};
 use crate::heap_entry::HeapEntry;
@@ -373,15 +373,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         let j = match task {
             Task::Fresh(j) => {
                 let (key, idx) = cols[j];
-                if let Some((ci, coef)) = self.first_equal_cofacet(ws, key, idx, dim, adj) {
-                    let zaf = self.zero_apparent_facet(
-                        key,
-                        ci,
-                        dim + 1,
-                        &mut ws.tverts,
-                        &mut ws.fverts,
-                        adj,
-                    );
+                if let Some((ci, coef, w)) = self.first_equal_cofacet(ws, key, idx, dim, adj) {
+                    with_vertex(&ws.verts, w, &mut ws.tverts);
+                    let zaf = self.zero_apparent_facet_of(key, ci, &ws.tverts, &mut ws.fverts, adj);
                     if zaf.is_some_and(|(f, _)| f == idx) {
                         // A zero-apparent pair: nothing to record.
                         return Ok(());
@@ -497,7 +491,8 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     }
 
     /// The filtration-first cofacet of equal diameter of the simplex `(key, idx)` (the emergent
-    /// pair candidate) and its coefficient in the coboundary.
+    /// pair candidate), its coefficient in the coboundary and its new vertex (the simplex's
+    /// vertices are left in `ws.verts`).
     fn first_equal_cofacet(
         &self,
         ws: &mut Workspace<V::Entry>,
@@ -505,7 +500,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         idx: u64,
         dim: usize,
         adj: Option<&AdjacencyBits>,
-    ) -> Option<(u64, u32)> {
+    ) -> Option<(u64, u32, usize)> {
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
         let verts: &[usize] = &ws.verts;
         let d = V::from_key(key);
@@ -520,7 +515,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 if cd.key() == key {
                     let mut cur = IndexCursor::new(idx);
                     cur.advance(verts, w, self.binom);
-                    found = Some((cur.index(w, dim, self.binom), sign(cur.t % 2 == 1)));
+                    found = Some((cur.index(w, dim, self.binom), sign(cur.t % 2 == 1), w));
                     false
                 } else {
                     true
@@ -529,9 +524,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             return found;
         }
         self.cx
-            .for_each_cofacet(verts, d, idx, self.thr, self.binom, false, |cd, i, odd| {
+            .for_each_cofacet(verts, d, idx, d, self.binom, false, |cd, i, odd, j| {
                 if cd.key() == key {
-                    found = Some((i, sign(odd)));
+                    found = Some((i, sign(odd), j));
                     false
                 } else {
                     true
