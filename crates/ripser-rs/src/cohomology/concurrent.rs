@@ -37,17 +37,17 @@ const SHARDS: usize = 64;
 const ENTRY_BYTES: u64 = 64;
 
 /// The column that owns a pivot: its position, the pivot's length key and coefficient in its
-/// reduced coboundary, and its reduction column when it claimed the pivot (its own simplex
-/// first).
+/// reduced coboundary, and its reduction column (without its own simplex) when it claimed the
+/// pivot; `None` when that is empty, as for every emergent pair (no allocation).
 struct Owner {
     col: usize,
     key: u64,
     coef: u32,
-    v: Arc<[VEntry]>,
+    v: Option<Arc<[VEntry]>>,
 }
 
-/// An earlier owner's pivot coefficient and reduction column.
-type Snapshot = (u32, Arc<[VEntry]>);
+/// An earlier owner's pivot coefficient, position and reduction column.
+type Snapshot = (u32, usize, Option<Arc<[VEntry]>>);
 
 type Shard = HashMap<u64, Owner, BuildHasherDefault<IndexHasher>>;
 
@@ -77,7 +77,7 @@ impl Table {
 /// column took its pivot over.
 enum Task {
     Fresh(usize),
-    Resume(usize, Arc<[VEntry]>),
+    Resume(usize, Option<Arc<[VEntry]>>),
 }
 
 /// Shared state of one phase.
@@ -97,26 +97,17 @@ struct Phase<'t> {
     held: &'t AtomicU64,
 }
 
-/// An addition of `factor` times the reduced columns of some simplices (with their
-/// coefficients) to a working coboundary.
+/// An addition of `factor` times the coboundaries of a simplex and of the simplices (with their
+/// coefficients) of a reduction column to a working coboundary.
 struct Addition {
-    summands: Summands,
+    own: VEntry,
+    rest: Option<Arc<[VEntry]>>,
     factor: u32,
 }
 
-enum Summands {
-    /// An owner's snapshot.
-    Shared(Arc<[VEntry]>),
-    /// A zero-apparent facet.
-    Single(VEntry),
-}
-
 impl Addition {
-    fn entries(&self) -> &[VEntry] {
-        match &self.summands {
-            Summands::Shared(v) => v,
-            Summands::Single(e) => std::slice::from_ref(e),
-        }
+    fn entries(&self) -> impl Iterator<Item = &VEntry> {
+        std::iter::once(&self.own).chain(self.rest.iter().flat_map(|r| r.iter()))
     }
 }
 
@@ -297,7 +288,6 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         &self,
         ws: &mut Workspace<V::Entry>,
         phase: &Phase<'_>,
-        cols: &[(u64, u64)],
         j: usize,
         pv: V::Entry,
     ) -> Result<Option<Snapshot>, OverCap> {
@@ -306,26 +296,26 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             if let Some(o) = shard.get(&pv.idx())
                 && o.col < j
             {
-                return Ok(Some((o.coef, o.v.clone())));
+                return Ok(Some((o.coef, o.col, o.v.clone())));
             }
         }
-        // The snapshot: the column's own simplex, then its (combined) reduction column.
-        self.drain_reduction(ws)?;
-        let bytes = vec_bytes::<VEntry>(ws.v_out.len() + 1) + ENTRY_BYTES;
+        // The snapshot: the (combined) reduction column.
+        let v: Option<Arc<[VEntry]>> = if ws.red.is_empty() {
+            None
+        } else {
+            self.drain_reduction(ws)?;
+            (!ws.v_out.is_empty()).then(|| Arc::from(&ws.v_out[..]))
+        };
+        let bytes = v.as_ref().map_or(0, |v| vec_bytes::<VEntry>(v.len()) + 16) + ENTRY_BYTES;
         ws.meter.grow(bytes)?;
         phase.held.fetch_add(bytes, Ordering::Relaxed);
-        let (key, idx) = cols[j];
-        let mut v = Vec::with_capacity(ws.v_out.len() + 1);
-        v.push(VEntry { key, idx, coef: 1 });
-        v.extend_from_slice(&ws.v_out);
-        let v: Arc<[VEntry]> = v.into();
         let mut shard = phase.table.lock(pv.idx());
         match shard.get_mut(&pv.idx()) {
             Some(o) if o.col < j => {
                 // Claimed by an earlier column in the meantime: put the reduction column back.
-                let got = (o.coef, o.v.clone());
+                let got = (o.coef, o.col, o.v.clone());
                 drop(shard);
-                for e in &v[1..] {
+                for e in v.iter().flat_map(|v| v.iter()) {
                     ws.red.push(V::Entry::new(e.key, e.idx, e.coef));
                 }
                 return Ok(Some(got));
@@ -382,7 +372,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                     }
                     if zaf.is_none()
                         && self
-                            .claim(ws, phase, cols, j, V::Entry::new(key, ci, coef))?
+                            .claim(ws, phase, j, V::Entry::new(key, ci, coef))?
                             .is_none()
                     {
                         // An emergent pair.
@@ -394,11 +384,11 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 j
             }
             Task::Resume(j, v) => {
-                for (q, e) in v.iter().enumerate() {
-                    if q > 0 {
-                        ws.reserve_red(1)?;
-                        ws.red.push(V::Entry::new(e.key, e.idx, e.coef));
-                    }
+                let (key, idx) = cols[j];
+                self.add_simplex_coboundary(ws, key, idx, 1, dim)?;
+                for e in v.iter().flat_map(|v| v.iter()) {
+                    ws.reserve_red(1)?;
+                    ws.red.push(V::Entry::new(e.key, e.idx, e.coef));
                     self.add_simplex_coboundary(ws, e.key, e.idx, e.coef, dim)?;
                 }
                 j
@@ -438,9 +428,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             shard
                 .get(&pv.idx())
                 .filter(|o| o.col < j)
-                .map(|o| (o.coef, o.v.clone()))
+                .map(|o| (o.coef, o.col, o.v.clone()))
         };
-        let (ocoef, v) = match owner {
+        let (ocoef, ocol, rest) = match owner {
             Some(o) => o,
             None => {
                 let zaf = self.zero_apparent_facet(
@@ -456,32 +446,36 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                     let factor = self.neg(self.mul(pv.coef(), self.inverse[cf as usize]));
                     ws.reserve_red(1)?;
                     ws.red.push(V::Entry::new(pv.key(), fidx, factor));
-                    let e = VEntry {
+                    let own = VEntry {
                         key: pv.key(),
                         idx: fidx,
                         coef: 1,
                     };
                     return Ok(Some(Addition {
-                        summands: Summands::Single(e),
+                        own,
+                        rest: None,
                         factor,
                     }));
                 }
-                match self.claim(ws, phase, cols, j, pv)? {
+                match self.claim(ws, phase, j, pv)? {
                     None => return Ok(None),
                     Some(o) => o,
                 }
             }
         };
         let factor = self.neg(self.mul(pv.coef(), self.inverse[ocoef as usize]));
-        ws.reserve_red(v.len())?;
-        for e in v.iter() {
+        let (key, idx) = cols[ocol];
+        let add = Addition {
+            own: VEntry { key, idx, coef: 1 },
+            rest,
+            factor,
+        };
+        ws.reserve_red(add.rest.as_ref().map_or(0, |r| r.len()) + 1)?;
+        for e in add.entries() {
             ws.red
                 .push(V::Entry::new(e.key, e.idx, self.mul(e.coef, factor)));
         }
-        Ok(Some(Addition {
-            summands: Summands::Shared(v),
-            factor,
-        }))
+        Ok(Some(add))
     }
 
     /// `a b mod p`.
