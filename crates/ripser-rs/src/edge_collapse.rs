@@ -14,6 +14,9 @@
 //! of the dominator candidates it examines, and those change only when an edge at one of these
 //! vertices is processed, so every committed result equals the sequential one.
 
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard, RwLock};
+
 use rayon::prelude::*;
 
 use crate::error::RipserError;
@@ -418,92 +421,224 @@ fn collapse_in_pool<V: Value>(
         }
         return kept;
     }
-    // Parallel form: per-task scratch reused across batches; `first_pos[v]` is the position in
-    // the batch of the first edge at `v` (u32::MAX: none).
-    let tasks = threads * 4;
-    let mut scratches: Vec<Scratch> = (0..tasks).map(|_| Scratch::new(n, words)).collect();
-    let mut first_pos = vec![u32::MAX; n];
-    let mut head = vec![u32::MAX; n];
-    let mut touch: Vec<(u32, u32, u32)> = Vec::with_capacity(2 * MAX_BATCH);
-    let mut results: Vec<Option<Decision>> = Vec::new();
-    let mut batch = 256usize;
-    let mut start = 0usize;
-    while start < edges.len() {
-        let end = (start + batch).min(edges.len());
-        let chunk = &edges[start..end];
-        touch.clear();
-        for (i, &(a, b, _)) in chunk.iter().enumerate() {
-            for (v, other) in [(a, b), (b, a)] {
-                let v = v as usize;
-                if first_pos[v] == u32::MAX {
-                    first_pos[v] = i as u32;
-                }
-                touch.push((i as u32, other, head[v]));
-                head[v] = (touch.len() - 1) as u32;
-            }
-        }
-        results.clear();
-        results.resize(chunk.len(), None);
-        let per = chunk.len().div_ceil(tasks);
-        {
-            let (g_ro, hint_ro, fp, hd, tc) = (&g, &hint, &first_pos, &head, &touch);
-            scratches
-                .par_iter_mut()
-                .zip(results.par_chunks_mut(per))
-                .enumerate()
-                .for_each(|(task, (sc, out))| {
-                    for (off, slot) in out.iter_mut().enumerate() {
-                        let i = task * per + off;
-                        let (a, b, d) = chunk[i];
-                        let (a, b) = (a as usize, b as usize);
-                        if (fp[a] as usize) < i || (fp[b] as usize) < i {
-                            continue;
-                        }
-                        let guard = BatchGuard {
-                            i,
-                            first_pos: fp,
-                            head: hd,
-                            touch: tc,
-                        };
-                        let h = hint_of(hint_ro, a, b);
-                        *slot = decide(g_ro, sc, a, b, d.key(), h, &guard).ok();
+    // Parallel form: `threads - 1` helper threads and this one test the edges of a batch (edge
+    // `i` on thread `i % threads`) against the graph as it is at the start of the batch; this
+    // thread then commits in order and redoes the refused tests. The threads stay alive for the
+    // whole collapse and meet at a spinning barrier: batches are small (tens of edges, a few
+    // microseconds of work each), far too small for a task pool's wake-ups.
+    let state = RwLock::new(Shared {
+        g,
+        hint,
+        first_pos: vec![u32::MAX; n],
+        head: vec![u32::MAX; n],
+        touch: Vec::with_capacity(2 * MAX_BATCH),
+        start: 0,
+        end: 0,
+    });
+    let sync = Barrier {
+        epoch: AtomicU64::new(0),
+        done: AtomicUsize::new(0),
+        stop: AtomicBool::new(false),
+    };
+    let results: Vec<Mutex<Vec<Option<Decision>>>> =
+        (0..threads).map(|_| Mutex::new(Vec::new())).collect();
+    let edges = &edges;
+    std::thread::scope(|scope| {
+        for (t, out) in results.iter().enumerate().skip(1) {
+            let (state, sync) = (&state, &sync);
+            scope.spawn(move || {
+                let mut sc = Scratch::new(n, words);
+                let mut seen = 0u64;
+                loop {
+                    seen = sync.wait_epoch(seen);
+                    if sync.stop.load(Ordering::Acquire) {
+                        return;
                     }
-                });
-        }
-        let mut redone = 0usize;
-        for (i, &e) in chunk.iter().enumerate() {
-            let (a, b) = (e.0 as usize, e.1 as usize);
-            Graph::set(&mut g.unproc, words, a, b, false);
-            Graph::set(&mut g.unproc, words, b, a, false);
-            let d = match results[i] {
-                Some(d) => d,
-                None => {
-                    redone += 1;
-                    let h = hint_of(&hint, a, b);
-                    let Ok(d) = decide(&g, &mut s, a, b, e.2.key(), h, &Exact) else {
-                        continue; // unreachable: `Exact` never refuses
-                    };
-                    d
+                    {
+                        let st = read(state);
+                        let mut out = lock(out);
+                        out.clear();
+                        test_batch(&st, edges, t, threads, &mut sc, &mut out);
+                    }
+                    sync.done.fetch_add(1, Ordering::AcqRel);
                 }
-            };
-            commit(&mut g, &mut hint, e, d, &mut kept);
+            });
         }
-        for &(a, b, _) in chunk {
-            for v in [a as usize, b as usize] {
-                first_pos[v] = u32::MAX;
-                head[v] = u32::MAX;
+        let mut mine: Vec<Option<Decision>> = Vec::new();
+        let mut batch = 256usize;
+        let mut start = 0usize;
+        while start < edges.len() {
+            let end = (start + batch).min(edges.len());
+            {
+                let mut st = write(&state);
+                let st = &mut *st;
+                st.touch.clear();
+                for (i, &(a, b, _)) in edges[start..end].iter().enumerate() {
+                    for (v, other) in [(a, b), (b, a)] {
+                        let v = v as usize;
+                        if st.first_pos[v] == u32::MAX {
+                            st.first_pos[v] = i as u32;
+                        }
+                        st.touch.push((i as u32, other, st.head[v]));
+                        st.head[v] = (st.touch.len() - 1) as u32;
+                    }
+                }
+                st.start = start;
+                st.end = end;
             }
+            sync.done.store(0, Ordering::Release);
+            sync.epoch.fetch_add(1, Ordering::AcqRel);
+            {
+                let st = read(&state);
+                mine.clear();
+                test_batch(&st, edges, 0, threads, &mut s, &mut mine);
+            }
+            sync.wait_done(threads - 1);
+            let mut st = write(&state);
+            let st = &mut *st;
+            let outs: Vec<MutexGuard<'_, Vec<Option<Decision>>>> =
+                results[1..].iter().map(lock).collect();
+            let mut redone = 0usize;
+            for (i, &e) in edges[start..end].iter().enumerate() {
+                let (a, b) = (e.0 as usize, e.1 as usize);
+                Graph::set(&mut st.g.unproc, words, a, b, false);
+                Graph::set(&mut st.g.unproc, words, b, a, false);
+                let (t, k) = (i % threads, i / threads);
+                let got = if t == 0 { mine[k] } else { outs[t - 1][k] };
+                let d = match got {
+                    Some(d) => d,
+                    None => {
+                        redone += 1;
+                        let h = hint_of(&st.hint, a, b);
+                        let Ok(d) = decide(&st.g, &mut s, a, b, e.2.key(), h, &Exact) else {
+                            continue; // unreachable: `Exact` never refuses
+                        };
+                        d
+                    }
+                };
+                commit(&mut st.g, &mut st.hint, e, d, &mut kept);
+            }
+            drop(outs);
+            for &(a, b, _) in &edges[start..end] {
+                for v in [a as usize, b as usize] {
+                    st.first_pos[v] = u32::MAX;
+                    st.head[v] = u32::MAX;
+                }
+            }
+            // Adapt the batch to the conflict rate (the result does not depend on it).
+            let len = end - start;
+            if redone * 8 > len {
+                batch = (batch / 2).max(MIN_BATCH);
+            } else if redone * 32 < len {
+                batch = (batch * 2).min(MAX_BATCH);
+            }
+            start = end;
         }
-        // Adapt the batch to the conflict rate (the result does not depend on it).
-        let len = end - start;
-        if redone * 8 > len {
-            batch = (batch / 2).max(MIN_BATCH);
-        } else if redone * 32 < len {
-            batch = (batch * 2).min(MAX_BATCH);
-        }
-        start = end;
-    }
+        sync.stop.store(true, Ordering::Release);
+        sync.epoch.fetch_add(1, Ordering::AcqRel);
+    });
     kept
+}
+
+/// The graph and the batch's bookkeeping: written by the committing thread between batches,
+/// read by every thread during a batch's tests.
+struct Shared {
+    g: Graph,
+    hint: Vec<usize>,
+    /// Position in the batch of the first edge at each vertex (`u32::MAX`: none).
+    first_pos: Vec<u32>,
+    /// Head of each vertex's list of batch edges in `touch` (`u32::MAX`: none).
+    head: Vec<u32>,
+    /// (position, other endpoint, next) of the batch edges at a vertex.
+    touch: Vec<(u32, u32, u32)>,
+    start: usize,
+    end: usize,
+}
+
+/// A spinning barrier: the committing thread bumps `epoch` to start a batch and waits for
+/// `done` helpers.
+struct Barrier {
+    epoch: AtomicU64,
+    done: AtomicUsize,
+    stop: AtomicBool,
+}
+
+/// Spins this many rounds before yielding the core (more threads than cores must still progress).
+const SPINS: u32 = 1 << 12;
+
+impl Barrier {
+    /// Waits until the epoch differs from `seen`; returns the new one.
+    fn wait_epoch(&self, seen: u64) -> u64 {
+        let mut spins = 0u32;
+        loop {
+            let e = self.epoch.load(Ordering::Acquire);
+            if e != seen {
+                return e;
+            }
+            spin(&mut spins);
+        }
+    }
+    /// Waits until `k` helpers are done with the batch.
+    fn wait_done(&self, k: usize) {
+        let mut spins = 0u32;
+        while self.done.load(Ordering::Acquire) < k {
+            spin(&mut spins);
+        }
+    }
+}
+
+#[inline]
+fn spin(spins: &mut u32) {
+    if *spins < SPINS {
+        *spins += 1;
+        std::hint::spin_loop();
+    } else {
+        std::thread::yield_now();
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+fn read<T>(m: &RwLock<T>) -> std::sync::RwLockReadGuard<'_, T> {
+    m.read().unwrap_or_else(|e| e.into_inner())
+}
+fn write<T>(m: &RwLock<T>) -> std::sync::RwLockWriteGuard<'_, T> {
+    m.write().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Tests the edges `i ≡ t (mod threads)` of the batch against the graph at its start, into
+/// `out` (in order of `i`; `None`: refused, to be redone).
+fn test_batch<V: Value>(
+    st: &Shared,
+    edges: &[(u32, u32, V)],
+    t: usize,
+    threads: usize,
+    sc: &mut Scratch,
+    out: &mut Vec<Option<Decision>>,
+) {
+    let chunk = &edges[st.start..st.end];
+    let n = st.g.n;
+    for i in (t..chunk.len()).step_by(threads) {
+        let (a, b, d) = chunk[i];
+        let (a, b) = (a as usize, b as usize);
+        if (st.first_pos[a] as usize) < i || (st.first_pos[b] as usize) < i {
+            out.push(None);
+            continue;
+        }
+        let guard = BatchGuard {
+            i,
+            first_pos: &st.first_pos,
+            head: &st.head,
+            touch: &st.touch,
+        };
+        let h = if st.hint[a] < n {
+            st.hint[a]
+        } else {
+            st.hint[b]
+        };
+        out.push(decide(&st.g, sc, a, b, d.key(), h, &guard).ok());
+    }
 }
 
 #[cfg(test)]

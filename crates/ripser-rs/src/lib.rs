@@ -55,9 +55,10 @@
 //! taken is redone, so the cocycles are identical for every thread count too. The apparent-edge
 //! tests of dimension 0 and the assembly of the next dimension's columns also run in parallel.
 //! The edge collapse runs its domination tests in parallel batches against the graph at the
-//! start of the batch only with [`RipsOptions::parallel_collapse`], refusing any test that would
-//! read what an earlier edge of the batch changes; results are committed in order and refused
-//! tests redone, so the collapsed graph is also independent of the thread count.
+//! start of the batch only with [`RipsOptions::parallel_collapse`] (threads that stay alive for
+//! the whole collapse and meet at a spinning barrier), refusing any test that would read what an
+//! earlier edge of the batch changes; results are committed in order and refused tests redone,
+//! so the collapsed graph is also independent of the thread count.
 //!
 //! ```
 //! // Four points on a square of side 1 (diagonals sqrt 2): one H1 class [1, sqrt 2).

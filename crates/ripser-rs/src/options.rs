@@ -88,11 +88,12 @@ impl RipsOptions {
         self.collapse = on;
         self
     }
-    /// Run the collapse's domination tests on the `threads` of the pool too (batches tested in parallel,
-    /// committed in order: the same kept edges for any thread count). Off by default: on the 2-vCPU
-    /// machine it was measured on, the batch synchronisation costs more than it saves (a 5000-segment
-    /// trajectory matrix: 10.0-10.4 s sequential, 11.6-12.2 s with 2 threads; `BENCHMARKS.md`). It may
-    /// pay with more cores.
+    /// Run the collapse's domination tests on `threads` threads too (batches tested in parallel
+    /// against the graph at the start of the batch, committed in order: the same kept edges for
+    /// any thread count). Off by default: on the 2-vCPU machine it was measured on it is hardly
+    /// faster than the sequential collapse and uses twice the CPU (a 5000-segment trajectory
+    /// matrix: 8.46-8.97 s wall against 8.60-9.46 s; the refused tests, 14 % of the edges, are
+    /// redone in order; `BENCHMARKS.md`). It may pay with more cores.
     pub fn parallel_collapse(mut self, on: bool) -> Self {
         self.parallel_collapse = on;
         self

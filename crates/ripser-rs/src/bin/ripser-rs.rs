@@ -46,8 +46,8 @@ struct Args {
     /// Edge-collapse pre-pass (same barcode, different print order).
     #[arg(long)]
     collapse: bool,
-    /// With --collapse: run its domination tests on the --threads too (same result; measured
-    /// slower than the sequential collapse on 2 vCPUs).
+    /// With --collapse: run its domination tests on the --threads too (same result; on 2 vCPUs
+    /// hardly faster than the sequential collapse, for twice the CPU).
     #[arg(long)]
     parallel_collapse: bool,
     /// Memory cap in MiB (default 16384): refuse inputs estimated above it and stop the
