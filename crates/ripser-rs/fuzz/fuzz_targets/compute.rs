@@ -11,7 +11,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use ripser_rs::{
-    Barcodes, RipsOptions, RipserError, rips_full, rips_lower_f32, rips_lower_f64,
+    Barcodes, DenseStorage, RipsOptions, RipserError, rips_full, rips_lower_f32, rips_lower_f64,
     rips_point_cloud, rips_sparse, rips_sparse_f32,
 };
 
@@ -55,6 +55,15 @@ fn check(run: impl Fn(&RipsOptions) -> Result<Barcodes, RipserError>, opts: &Rip
     let one = run(&opts.clone().threads(1));
     let three = run(&opts.clone().threads(3));
     assert_eq!(one, three, "result depends on the thread count");
+    // The lower-triangle storage runs the same reduction (its smaller matrix may fit a cap that
+    // the full rows do not).
+    let lower = run(&opts.clone().threads(1).dense_storage(DenseStorage::Lower));
+    match (&one, &lower) {
+        (Ok(a), Ok(b)) => assert_eq!(a, b, "the dense storage changed the result"),
+        (Err(_), Err(_)) => {}
+        (Err(RipserError::MemoryCap { .. } | RipserError::ReductionMemoryCap { .. }), Ok(_)) => {}
+        (a, b) => panic!("dense storage changed success: {a:?} vs {b:?}"),
+    }
     let collapsed = run(&opts.clone().collapse(true));
     let parallel = run(&opts.clone().collapse(true).parallel_collapse(true).threads(3));
     assert_eq!(collapsed, parallel, "the parallel collapse changed the result");
