@@ -436,6 +436,33 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             .is_some_and(|(f, _)| f == idx)
     }
 
+    /// Whether the simplex `(key, idx)` with vertices `verts` (dimension >= 2) is the facet of a
+    /// zero-apparent pair: its filtration-first cofacet of equal diameter has it as zero-apparent
+    /// facet. Like [`Self::is_apparent_edge`], without a bit matrix: the cofacet scan is bounded
+    /// by the diameter, so most candidates drop at their first longer edge.
+    fn is_apparent_column(
+        &self,
+        key: u64,
+        idx: u64,
+        verts: &[usize],
+        rv: &mut Vec<usize>,
+        fv: &mut Vec<usize>,
+    ) -> bool {
+        let d = V::from_key(key);
+        let mut found = None;
+        self.cx
+            .for_each_cofacet(verts, d, idx, d, self.binom, false, |_, ci, _, w| {
+                found = Some((ci, w));
+                false
+            });
+        let Some((ci, w)) = found else {
+            return false;
+        };
+        with_vertex(verts, w, rv);
+        self.zero_apparent_facet_of(key, ci, rv, fv, None)
+            .is_some_and(|(f, _)| f == idx)
+    }
+
     /// Pushes `coef * coboundary(simplex)` onto the working coboundary.
     fn add_simplex_coboundary(
         &self,
@@ -1148,7 +1175,7 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
         let keep_all = dim + 1 < params.max_dim;
         let gen_chunk = |chunk: &[(u64, u64)]| -> Result<Assembled, OverCap> {
             let mut verts = Vec::new();
-            let (mut tv, mut fv) = (Vec::new(), Vec::new());
+            let (mut tv, mut fv, mut rv) = (Vec::new(), Vec::new(), Vec::new());
             let mut a = Assembled::default();
             let mut over = false;
             for &(key, idx) in chunk {
@@ -1175,13 +1202,16 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
                         }
                         // Clearing: skip the pivots of dimension `dim`, including those of the
                         // zero-apparent pairs (not in the map).
-                        // (Only cofacets above `verts[0]`: the new vertex comes first.)
+                        // (Only cofacets above `verts[0]`: the new vertex comes first.) A
+                        // column that is the facet of a zero-apparent pair is left out too: its
+                        // outcome, a pair of length zero outside the pivot map, is known.
                         if !map.contains_key(&i) && {
                             tv.clear();
                             tv.push(j);
                             tv.extend_from_slice(&verts);
                             red.zero_apparent_facet_of(k, i, &tv, &mut fv, None)
                                 .is_none()
+                                && !red.is_apparent_column(k, i, &tv, &mut rv, &mut fv)
                         } {
                             if a.cols.len() == a.cols.capacity() {
                                 let cap = grown_capacity(a.cols.capacity(), a.cols.len() + 1);
