@@ -42,7 +42,8 @@
 //! `4 n^2` bytes in `f32`), so that enumerating the cofacets of a simplex streams its vertices'
 //! rows; [`RipsOptions::dense_storage`] keeps the lower triangle instead (half the memory, slower).
 //! Edges that form a zero-apparent pair with a triangle (almost all of them in a point cloud) are
-//! recognised during the dimension-0 pass with a bit-matrix AND and never become columns.
+//! recognised during the dimension-0 pass with a bit-matrix AND and never become columns; the
+//! same holds for the columns of higher dimensions, left out while they are assembled.
 //!
 //! Parallelism: [`RipsOptions::threads`] builds a local rayon pool. Without cocycles the columns
 //! are reduced concurrently: each worker reduces the next column against the pivots claimed so
