@@ -1205,13 +1205,16 @@ fn compute_barcodes_metered<V: Value, C: Complex<V>>(
                         // (Only cofacets above `verts[0]`: the new vertex comes first.) A
                         // column that is the facet of a zero-apparent pair is left out too: its
                         // outcome, a pair of length zero outside the pivot map, is known.
+                        // Both tests skip the column; the second is the one that usually
+                        // holds (a torus sample: 5.9 M of 6.0 M triangles), so it goes first.
                         if !map.contains_key(&i) && {
                             tv.clear();
                             tv.push(j);
                             tv.extend_from_slice(&verts);
-                            red.zero_apparent_facet_of(k, i, &tv, &mut fv, None)
-                                .is_none()
-                                && !red.is_apparent_column(k, i, &tv, &mut rv, &mut fv)
+                            !red.is_apparent_column(k, i, &tv, &mut rv, &mut fv)
+                                && red
+                                    .zero_apparent_facet_of(k, i, &tv, &mut fv, None)
+                                    .is_none()
                         } {
                             if a.cols.len() == a.cols.capacity() {
                                 let cap = grown_capacity(a.cols.capacity(), a.cols.len() + 1);
