@@ -437,3 +437,23 @@ fn apparent_edges_dropped_keep_bit_matrix_complete() {
         }
     }
 }
+
+/// Columns of dimension 2 that are facets of zero-apparent pairs are left out during assembly;
+/// checked against the brute force on tied inputs large enough to have many of them.
+#[test]
+fn apparent_columns_dropped_in_dimension_two() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    for &(n, levels, p) in &[(20usize, 3u8, 2u32), (22, 6, 3), (24, 40, 2)] {
+        let lower: Vec<f64> = (0..n * (n - 1) / 2)
+            .map(|_| f64::from(rng.random_range(0..=levels)))
+            .collect();
+        let thr = enclosing(n, &lower);
+        let want = brute_force(n, &lower, 2, thr, u64::from(p));
+        for threads in [1usize, 2] {
+            let o = RipsOptions::new().max_dim(2).modulus(p).threads(threads);
+            let got = rips_lower_f64(n, &lower, &o).unwrap();
+            assert_eq!(sorted(&got, 2), want, "n {n} threads {threads}");
+        }
+    }
+}
