@@ -347,53 +347,50 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             .enumerate()
             .map(|(q, &v)| self.binom.get(v, fdim + 1 - q))
             .sum();
-        let mut hit = None;
+        match self.first_equal_cofacet(key, fidx, fv, adj) {
+            Some((i, odd, _)) if i == idx => Some((fidx, if odd { self.p - 1 } else { 1 })),
+            _ => None,
+        }
+    }
+
+    /// The filtration-first cofacet of equal diameter of the simplex `(key, idx)` with vertices
+    /// `verts`: its index, whether its coefficient in the coboundary is odd (`-1`), and its new
+    /// vertex. With `adj` holding every edge up to `key`, the candidates are the common
+    /// neighbours (word-wise AND; the bits may hold longer edges too); otherwise every vertex,
+    /// in a scan bounded by the diameter (a candidate drops at its first longer edge).
+    fn first_equal_cofacet(
+        &self,
+        key: u64,
+        idx: u64,
+        verts: &[usize],
+        adj: Option<&AdjacencyBits>,
+    ) -> Option<(u64, bool, usize)> {
+        let d = V::from_key(key);
+        let dim = verts.len() - 1;
+        let mut found = None;
         if let Some(adj) = adj.filter(|a| a.holds_all_up_to(key)) {
-            // The filtration-first cofacet of equal diameter: the largest common neighbour w
-            // with all d(w, v) <= diam (the bits may hold longer edges too).
-            let d = V::from_key(key);
-            let fv: &[usize] = fv;
-            adj.for_each_common_desc(fv, |w| {
+            adj.for_each_common_desc(verts, |w| {
                 let mut cd = d;
-                for &v in fv {
+                for &v in verts {
                     cd = cd.vmax(self.cx.edge_length(w, v));
                 }
                 if cd.key() == key {
-                    let mut cur = IndexCursor::new(fidx);
-                    cur.advance(fv, w, self.binom);
-                    hit = Some((cur.index(w, fdim, self.binom), cur.t % 2 == 1));
+                    let mut cur = IndexCursor::new(idx);
+                    cur.advance(verts, w, self.binom);
+                    found = Some((cur.index(w, dim, self.binom), cur.t % 2 == 1, w));
                     false
                 } else {
                     true
                 }
             });
-            return match hit {
-                Some((i, odd)) if i == idx => Some((fidx, if odd { self.p - 1 } else { 1 })),
-                _ => None,
-            };
-        }
-        // Only cofacets of diameter `key` matter: bounding the enumeration by it (instead of
-        // the threshold) drops every other candidate at its first longer edge.
-        self.cx.for_each_cofacet(
-            fv,
-            V::from_key(key),
-            fidx,
-            V::from_key(key),
-            self.binom,
-            false,
-            |d, i, odd, _| {
-                if d.key() == key {
-                    hit = Some((i, odd));
+        } else {
+            self.cx
+                .for_each_cofacet(verts, d, idx, d, self.binom, false, |_, i, odd, w| {
+                    found = Some((i, odd, w));
                     false
-                } else {
-                    true
-                }
-            },
-        );
-        match hit {
-            Some((i, odd)) if i == idx => Some((fidx, if odd { self.p - 1 } else { 1 })),
-            _ => None,
+                });
         }
+        found
     }
 
     /// Whether the edge `(key, idx)` forms a zero-apparent pair with a triangle: its
@@ -411,27 +408,10 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         fv: &mut Vec<usize>,
     ) -> bool {
         self.binom.vertices(idx, 1, self.n, verts);
-        let d = V::from_key(key);
-        let verts: &[usize] = verts;
-        let mut found = None;
-        adj.for_each_common_desc(verts, |j| {
-            let cd = d
-                .vmax(self.cx.edge_length(j, verts[0]))
-                .vmax(self.cx.edge_length(j, verts[1]));
-            if cd.key() == key {
-                found = Some(j);
-                false
-            } else {
-                true
-            }
-        });
-        let Some(j) = found else {
+        let Some((ci, _, w)) = self.first_equal_cofacet(key, idx, verts, Some(adj)) else {
             return false;
         };
-        let mut cur = IndexCursor::new(idx);
-        cur.advance(verts, j, self.binom);
-        let ci = cur.index(j, 1, self.binom);
-        with_vertex(verts, j, tv);
+        with_vertex(verts, w, tv);
         self.zero_apparent_facet_of(key, ci, tv, fv, Some(adj))
             .is_some_and(|(f, _)| f == idx)
     }
@@ -448,14 +428,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         rv: &mut Vec<usize>,
         fv: &mut Vec<usize>,
     ) -> bool {
-        let d = V::from_key(key);
-        let mut found = None;
-        self.cx
-            .for_each_cofacet(verts, d, idx, d, self.binom, false, |_, ci, _, w| {
-                found = Some((ci, w));
-                false
-            });
-        let Some((ci, w)) = found else {
+        let Some((ci, _, w)) = self.first_equal_cofacet(key, idx, verts, None) else {
             return false;
         };
         with_vertex(verts, w, rv);
@@ -514,38 +487,21 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         self.binom.vertices(idx, dim, self.n, &mut ws.verts);
         let mut check_emergent = true;
         if let Some(adj) = adj {
-            // The filtration-first cofacet of equal diameter: the largest common neighbour j
-            // with all d(j, v) <= diam.
-            let d = V::from_key(key);
+            // The bits hold every edge up to this column's diameter (they shrink with the
+            // columns), so the candidate is found by word-wise AND.
             let verts = &ws.verts;
-            let mut found = None;
-            adj.for_each_common_desc(verts, |j| {
-                let mut cd = d;
-                for &v in verts {
-                    cd = cd.vmax(self.cx.edge_length(j, v));
-                }
-                if cd.key() == key {
-                    found = Some(j);
-                    false
-                } else {
-                    true
-                }
-            });
-            if let Some(j) = found {
-                let mut cur = IndexCursor::new(idx);
-                cur.advance(verts, j, self.binom);
-                let ci = cur.index(j, dim, self.binom);
-                if !map.contains_key(&ci) {
-                    with_vertex(verts, j, &mut ws.tverts);
-                    let zaf =
-                        self.zero_apparent_facet_of(key, ci, &ws.tverts, &mut ws.fverts, Some(adj));
-                    let apparent = zaf.is_some_and(|(f, _)| f == idx);
-                    if zaf.is_none() || apparent {
-                        return Ok(Err((
-                            V::Entry::new(key, ci, if cur.t % 2 == 1 { self.p - 1 } else { 1 }),
-                            apparent,
-                        )));
-                    }
+            if let Some((ci, odd, j)) = self.first_equal_cofacet(key, idx, verts, Some(adj))
+                && !map.contains_key(&ci)
+            {
+                with_vertex(verts, j, &mut ws.tverts);
+                let zaf =
+                    self.zero_apparent_facet_of(key, ci, &ws.tverts, &mut ws.fverts, Some(adj));
+                let apparent = zaf.is_some_and(|(f, _)| f == idx);
+                if zaf.is_none() || apparent {
+                    return Ok(Err((
+                        V::Entry::new(key, ci, if odd { self.p - 1 } else { 1 }),
+                        apparent,
+                    )));
                 }
             }
             check_emergent = false;

@@ -21,7 +21,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use super::{ColumnStore, Pairs, Reducer, VEntry, Workspace, with_vertex};
 use crate::adjacency_bits::{AdjacencyBits, EdgeSource};
-use crate::complex::{Complex, IndexCursor};
+use crate::complex::Complex;
 use crate::heap_entry::HeapEntry;
 use crate::memory_meter::{Claim, MemoryMeter, OverCap, map_bytes, vec_bytes};
 use crate::pivot_map::{IndexHasher, PivotMap, pack_pivot};
@@ -363,7 +363,9 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         let j = match task {
             Task::Fresh(j) => {
                 let (key, idx) = cols[j];
-                if let Some((ci, coef, w)) = self.first_equal_cofacet(ws, key, idx, dim, adj) {
+                self.binom.vertices(idx, dim, self.n, &mut ws.verts);
+                if let Some((ci, odd, w)) = self.first_equal_cofacet(key, idx, &ws.verts, adj) {
+                    let coef = if odd { self.p - 1 } else { 1 };
                     with_vertex(&ws.verts, w, &mut ws.tverts);
                     let zaf = self.zero_apparent_facet_of(key, ci, &ws.tverts, &mut ws.fverts, adj);
                     if zaf.is_some_and(|(f, _)| f == idx) {
@@ -482,50 +484,5 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
     #[inline]
     fn mul(&self, a: u32, b: u32) -> u32 {
         ((u64::from(a) * u64::from(b)) % u64::from(self.p)) as u32
-    }
-
-    /// The filtration-first cofacet of equal diameter of the simplex `(key, idx)` (the emergent
-    /// pair candidate), its coefficient in the coboundary and its new vertex (the simplex's
-    /// vertices are left in `ws.verts`).
-    fn first_equal_cofacet(
-        &self,
-        ws: &mut Workspace<V::Entry>,
-        key: u64,
-        idx: u64,
-        dim: usize,
-        adj: Option<&AdjacencyBits>,
-    ) -> Option<(u64, u32, usize)> {
-        self.binom.vertices(idx, dim, self.n, &mut ws.verts);
-        let verts: &[usize] = &ws.verts;
-        let d = V::from_key(key);
-        let sign = |odd: bool| if odd { self.p - 1 } else { 1 };
-        let mut found = None;
-        if let Some(adj) = adj.filter(|a| a.holds_all_up_to(key)) {
-            adj.for_each_common_desc(verts, |w| {
-                let mut cd = d;
-                for &v in verts {
-                    cd = cd.vmax(self.cx.edge_length(w, v));
-                }
-                if cd.key() == key {
-                    let mut cur = IndexCursor::new(idx);
-                    cur.advance(verts, w, self.binom);
-                    found = Some((cur.index(w, dim, self.binom), sign(cur.t % 2 == 1), w));
-                    false
-                } else {
-                    true
-                }
-            });
-            return found;
-        }
-        self.cx
-            .for_each_cofacet(verts, d, idx, d, self.binom, false, |cd, i, odd, j| {
-                if cd.key() == key {
-                    found = Some((i, sign(odd), j));
-                    false
-                } else {
-                    true
-                }
-            });
-        found
     }
 }
