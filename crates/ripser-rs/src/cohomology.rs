@@ -253,6 +253,19 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         if c == 0 { 0 } else { self.p - c }
     }
 
+    /// `a b mod p`.
+    #[inline]
+    fn mul(&self, a: u32, b: u32) -> u32 {
+        ((u64::from(a) * u64::from(b)) % u64::from(self.p)) as u32
+    }
+
+    /// The factor that cancels a pivot of coefficient `c` with a column whose pivot has
+    /// coefficient `pivot_coef`: `-c / pivot_coef mod p`.
+    #[inline]
+    fn cancel_factor(&self, c: u32, pivot_coef: u32) -> u32 {
+        self.neg(self.mul(c, self.inverse[pivot_coef as usize]))
+    }
+
     /// Pops entries until a nonzero combined entry is found (the pivot), which is removed.
     #[inline]
     fn pop_pivot(&self, heap: &mut QuaternaryHeap<V::Entry>) -> Option<V::Entry> {
@@ -573,9 +586,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 };
                 // The pivot is paired with its zero-apparent facet (equal diameter), whose
                 // reduction column is the facet itself.
-                let factor = self.neg(
-                    ((pv.coef() as u64 * self.inverse[cf as usize] as u64) % self.p as u64) as u32,
-                );
+                let factor = self.cancel_factor(pv.coef(), cf);
                 ws.reserve_red(1)?;
                 ws.red.push(V::Entry::new(pv.key(), fidx, factor));
                 self.add_simplex_coboundary(ws, pv.key(), fidx, factor, dim)?;
@@ -583,16 +594,14 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 continue;
             };
             let (k, ck) = unpack_pivot(packed);
-            let factor = self.neg(
-                ((pv.coef() as u64 * self.inverse[ck as usize] as u64) % self.p as u64) as u32,
-            );
+            let factor = self.cancel_factor(pv.coef(), ck);
             let (kk, ki) = cols[k];
             let stored = store.column(k);
             ws.reserve_red(stored.len() + 1)?;
             ws.red.push(V::Entry::new(kk, ki, factor));
             self.add_simplex_coboundary(ws, kk, ki, factor, dim)?;
             for e in stored {
-                let c = ((e.coef as u64 * factor as u64) % self.p as u64) as u32;
+                let c = self.mul(e.coef, factor);
                 ws.red.push(V::Entry::new(e.key, e.idx, c));
                 self.add_simplex_coboundary(ws, e.key, e.idx, c, dim)?;
             }

@@ -67,6 +67,70 @@ impl IndexCursor {
     }
 }
 
+/// All edges `{i, j}` (`j < i`) of length `<= thr` of a dense matrix whose row `i` below the
+/// diagonal is `row(i)`, as `(length key, edge index)`.
+fn lower_edge_keys<'a, V: Value + 'a, R: Fn(usize) -> &'a [V]>(
+    n: usize,
+    thr: V,
+    binom: &BinomialTable,
+    cap: usize,
+    row: R,
+) -> Vec<(u64, u64)> {
+    let mut out = Vec::with_capacity(cap);
+    for i in 1..n {
+        let base = binom.get(i, 2);
+        for (j, &d) in row(i).iter().enumerate() {
+            if d <= thr {
+                out.push((d.key(), base + j as u64));
+            }
+        }
+    }
+    out
+}
+
+/// The cofacet enumeration of a dense matrix (see [`Complex::for_each_cofacet`]), with the
+/// distance `dist(j, v)` of a candidate `j` to a simplex vertex `v`: every candidate vertex from
+/// the top, dropped at its first edge longer than `thr`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn scan_cofacets<V: Value, D: Fn(usize, usize) -> V, F: FnMut(V, u64, bool, usize) -> bool>(
+    n: usize,
+    verts: &[usize],
+    diam: V,
+    idx: u64,
+    thr: V,
+    binom: &BinomialTable,
+    only_above: bool,
+    dist: D,
+    mut f: F,
+) {
+    let dim = verts.len() - 1;
+    let mut cur = IndexCursor::new(idx);
+    let stop = if only_above { verts[0] + 1 } else { 0 };
+    let mut j = n;
+    while j > stop {
+        j -= 1;
+        if !cur.advance(verts, j, binom) {
+            continue;
+        }
+        let mut cd = diam;
+        let mut ok = true;
+        for &v in verts {
+            let d = dist(j, v);
+            if d > cd {
+                if d > thr {
+                    ok = false;
+                    break;
+                }
+                cd = d;
+            }
+        }
+        if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1, j) {
+            return;
+        }
+    }
+}
+
 /// Dense distance matrix stored as its strict lower triangle (row `i` holds `d(i, 0..i)`).
 #[derive(Debug, Clone)]
 pub(crate) struct DenseLower<V> {
@@ -111,19 +175,9 @@ impl<V: Value> Complex<V> for DenseLower<V> {
     }
 
     fn edge_keys(&self, thr: V, binom: &BinomialTable, cap: usize) -> Vec<(u64, u64)> {
-        let mut out = Vec::with_capacity(cap);
-        for i in 1..self.n {
-            let base = binom.get(i, 2);
-            for (j, &d) in self.lower[i * (i - 1) / 2..i * (i - 1) / 2 + i]
-                .iter()
-                .enumerate()
-            {
-                if d <= thr {
-                    out.push((d.key(), base + j as u64));
-                }
-            }
-        }
-        out
+        lower_edge_keys(self.n, thr, binom, cap, |i| {
+            &self.lower[i * (i - 1) / 2..i * (i - 1) / 2 + i]
+        })
     }
 
     #[inline]
@@ -135,33 +189,19 @@ impl<V: Value> Complex<V> for DenseLower<V> {
         thr: V,
         binom: &BinomialTable,
         only_above: bool,
-        mut f: F,
+        f: F,
     ) {
-        let dim = verts.len() - 1;
-        let mut cur = IndexCursor::new(idx);
-        let stop = if only_above { verts[0] + 1 } else { 0 };
-        let mut j = self.n;
-        while j > stop {
-            j -= 1;
-            if !cur.advance(verts, j, binom) {
-                continue;
-            }
-            let mut cd = diam;
-            let mut ok = true;
-            for &v in verts {
-                let d = self.dist(j, v);
-                if d > cd {
-                    if d > thr {
-                        ok = false;
-                        break;
-                    }
-                    cd = d;
-                }
-            }
-            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1, j) {
-                return;
-            }
-        }
+        scan_cofacets(
+            self.n,
+            verts,
+            diam,
+            idx,
+            thr,
+            binom,
+            only_above,
+            |j, v| self.dist(j, v),
+            f,
+        );
     }
 }
 
@@ -233,16 +273,9 @@ impl<V: Value> Complex<V> for DenseSquare<V> {
     }
 
     fn edge_keys(&self, thr: V, binom: &BinomialTable, cap: usize) -> Vec<(u64, u64)> {
-        let mut out = Vec::with_capacity(cap);
-        for i in 1..self.n {
-            let base = binom.get(i, 2);
-            for (j, &d) in self.rows[i * self.n..i * self.n + i].iter().enumerate() {
-                if d <= thr {
-                    out.push((d.key(), base + j as u64));
-                }
-            }
-        }
-        out
+        lower_edge_keys(self.n, thr, binom, cap, |i| {
+            &self.rows[i * self.n..i * self.n + i]
+        })
     }
 
     #[inline]
@@ -284,27 +317,17 @@ impl<V: Value> Complex<V> for DenseSquare<V> {
             }
             return;
         }
-        while j > stop {
-            j -= 1;
-            if !cur.advance(verts, j, binom) {
-                continue;
-            }
-            let mut cd = diam;
-            let mut ok = true;
-            for &v in verts {
-                let d = self.rows[v * n + j];
-                if d > cd {
-                    if d > thr {
-                        ok = false;
-                        break;
-                    }
-                    cd = d;
-                }
-            }
-            if ok && !f(cd, cur.index(j, dim, binom), cur.t % 2 == 1, j) {
-                return;
-            }
-        }
+        scan_cofacets(
+            n,
+            verts,
+            diam,
+            idx,
+            thr,
+            binom,
+            only_above,
+            |j, v| self.rows[v * n + j],
+            f,
+        );
     }
 }
 

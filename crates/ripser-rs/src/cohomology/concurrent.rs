@@ -445,7 +445,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 );
                 if let Some((fidx, cf)) = zaf {
                     // Paired with its zero-apparent facet, whose reduction column is the facet.
-                    let factor = self.neg(self.mul(pv.coef(), self.inverse[cf as usize]));
+                    let factor = self.cancel_factor(pv.coef(), cf);
                     ws.reserve_red(1)?;
                     ws.red.push(V::Entry::new(pv.key(), fidx, factor));
                     let own = VEntry {
@@ -465,7 +465,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 }
             }
         };
-        let factor = self.neg(self.mul(pv.coef(), self.inverse[ocoef as usize]));
+        let factor = self.cancel_factor(pv.coef(), ocoef);
         let (key, idx) = cols[ocol];
         let add = Addition {
             own: VEntry { key, idx, coef: 1 },
@@ -478,11 +478,5 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 .push(V::Entry::new(e.key, e.idx, self.mul(e.coef, factor)));
         }
         Ok(Some(add))
-    }
-
-    /// `a b mod p`.
-    #[inline]
-    fn mul(&self, a: u32, b: u32) -> u32 {
-        ((u64::from(a) * u64::from(b)) % u64::from(self.p)) as u32
     }
 }
