@@ -116,21 +116,77 @@ impl ColumnStore {
     }
 }
 
-/// Grows `heap` to hold `k` more entries, claiming the new capacity from the meter first.
-#[inline]
+/// Grows `heap` to hold `k` more entries, claiming the new capacity from the meter first
+/// (amortised doubling).
+///
+/// Near the memory cap, where doubling would be refused, the heap is compacted first: its entries
+/// are sorted, those of one simplex merged (coefficients added mod `p`) and those that cancel
+/// dropped (the working columns of hard reductions hold many such pairs). If that leaves less
+/// than a quarter of the heap free, it grows by what the cap still allows; the growth is refused
+/// only if the heap cannot grow and less than an eighth of it is free. Near the cap the reduction
+/// trades time for memory instead of stopping; away from it none of this runs.
 fn reserve_heap<E: HeapEntry>(
     heap: &mut QuaternaryHeap<E>,
     claim: &mut Claim,
     meter: &MemoryMeter,
     k: usize,
+    p: u32,
 ) -> Result<(), OverCap> {
     let need = heap.len() + k;
-    if need > heap.capacity() {
-        let cap = grown_capacity(heap.capacity(), need);
-        claim.at_least(meter, QuaternaryHeap::<E>::bytes_for(cap))?;
-        heap.reserve_total(cap);
+    if need <= heap.capacity() {
+        return Ok(());
     }
-    Ok(())
+    let bytes = |cap: usize| QuaternaryHeap::<E>::bytes_for(cap);
+    let fits =
+        |claim: &Claim, cap: usize| meter.would_fit(bytes(cap).saturating_sub(claim.bytes()));
+    let grow = |heap: &mut QuaternaryHeap<E>, claim: &mut Claim, cap: usize| {
+        claim.at_least(meter, bytes(cap))?;
+        heap.reserve_total(cap);
+        Ok(())
+    };
+    let doubled = grown_capacity(heap.capacity(), need);
+    if heap.is_empty() || fits(claim, doubled) {
+        return grow(heap, claim, doubled);
+    }
+    compact(heap, p);
+    let (need, cap) = (heap.len() + k, heap.capacity());
+    if need <= cap && cap - need >= cap / 4 {
+        return Ok(());
+    }
+    let target = [cap.saturating_mul(2), cap.saturating_add(cap / 16), need]
+        .into_iter()
+        .map(|c| c.max(need))
+        .find(|&c| c > cap && fits(claim, c));
+    match target {
+        Some(c) => grow(heap, claim, c),
+        // Go on in the room left only while it is an eighth or more (each compaction then pays
+        // for at least that many pushes); else refuse, rather than compact at every push.
+        None if need <= cap && cap - need >= cap / 8 => Ok(()),
+        None => grow(heap, claim, cap.saturating_add(cap / 8).max(need)),
+    }
+}
+
+/// Sorts the heap's entries, merging those of one simplex and dropping those that cancel (see
+/// [`reserve_heap`]). The pops that follow give the same column.
+fn compact<E: HeapEntry>(heap: &mut QuaternaryHeap<E>, p: u32) {
+    heap.rewrite(|v| {
+        v.sort_unstable_by(|a, b| b.cmp(a));
+        let (mut w, mut r) = (0, 0);
+        while r < v.len() {
+            let e = v[r];
+            let mut c = e.coef();
+            r += 1;
+            while r < v.len() && v[r].idx() == e.idx() {
+                c = (c + v[r].coef()) % p;
+                r += 1;
+            }
+            if c != 0 {
+                v[w] = e.with_coef(c);
+                w += 1;
+            }
+        }
+        w
+    });
 }
 
 /// Per-thread scratch space. Its heaps and buffers claim their capacity from the meter before
@@ -171,14 +227,14 @@ impl<'m, E: HeapEntry> Workspace<'m, E> {
 
     /// Makes room for `k` more entries in the working coboundary.
     #[inline]
-    fn reserve_cob(&mut self, k: usize) -> Result<(), OverCap> {
-        reserve_heap(&mut self.cob, &mut self.cob_claim, self.meter, k)
+    fn reserve_cob(&mut self, k: usize, p: u32) -> Result<(), OverCap> {
+        reserve_heap(&mut self.cob, &mut self.cob_claim, self.meter, k, p)
     }
 
     /// Makes room for `k` more entries in the working reduction column.
     #[inline]
-    fn reserve_red(&mut self, k: usize) -> Result<(), OverCap> {
-        reserve_heap(&mut self.red, &mut self.red_claim, self.meter, k)
+    fn reserve_red(&mut self, k: usize, p: u32) -> Result<(), OverCap> {
+        reserve_heap(&mut self.red, &mut self.red_claim, self.meter, k, p)
     }
 
     /// Makes room for the (at most `n`) cofacets of one simplex in the buffer.
@@ -474,7 +530,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 true
             },
         );
-        ws.reserve_cob(ws.buf.len())?;
+        ws.reserve_cob(ws.buf.len(), self.p)?;
         ws.cob.append(&mut ws.buf);
         Ok(())
     }
@@ -553,7 +609,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         if let Some(e) = emergent {
             return Ok(Err(e));
         }
-        ws.reserve_cob(ws.buf.len())?;
+        ws.reserve_cob(ws.buf.len(), self.p)?;
         ws.cob.append(&mut ws.buf);
         Ok(Ok(self.get_pivot(&mut ws.cob)))
     }
@@ -587,7 +643,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 // The pivot is paired with its zero-apparent facet (equal diameter), whose
                 // reduction column is the facet itself.
                 let factor = self.cancel_factor(pv.coef(), cf);
-                ws.reserve_red(1)?;
+                ws.reserve_red(1, self.p)?;
                 ws.red.push(V::Entry::new(pv.key(), fidx, factor));
                 self.add_simplex_coboundary(ws, pv.key(), fidx, factor, dim)?;
                 pivot = self.get_pivot(&mut ws.cob);
@@ -597,7 +653,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             let factor = self.cancel_factor(pv.coef(), ck);
             let (kk, ki) = cols[k];
             let stored = store.column(k);
-            ws.reserve_red(stored.len() + 1)?;
+            ws.reserve_red(stored.len() + 1, self.p)?;
             ws.red.push(V::Entry::new(kk, ki, factor));
             self.add_simplex_coboundary(ws, kk, ki, factor, dim)?;
             for e in stored {
@@ -1270,5 +1326,137 @@ fn cocycle_entry(binom: &BinomialTable, n: usize, dim: usize, idx: u64, coef: u3
     CocycleEntry {
         vertices: verts,
         coefficient: coef,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::heap_entry::{Packed32, Wide};
+    use proptest::prelude::*;
+    use std::collections::BTreeMap;
+
+    /// Pops the next simplex with a nonzero combined coefficient (what the reduction's pivot
+    /// search does).
+    fn pop_combined<E: HeapEntry>(h: &mut QuaternaryHeap<E>, p: u32) -> Option<(u64, u64, u32)> {
+        while let Some(top) = h.pop() {
+            let mut c = top.coef();
+            while let Some(nx) = h.peek() {
+                if nx.idx() != top.idx() {
+                    break;
+                }
+                c = (c + nx.coef()) % p;
+                h.pop();
+            }
+            if c != 0 {
+                return Some((top.key(), top.idx(), c));
+            }
+        }
+        None
+    }
+
+    /// Entries (key, idx, coef); the key is a function of the index, as for simplices.
+    fn entry<E: HeapEntry>((idx, coef): (u64, u32)) -> E {
+        E::new(idx / 4, idx, coef)
+    }
+
+    fn check_compaction<E: HeapEntry>(
+        batches: &[Vec<(u64, u32)>],
+        pops: &[usize],
+        p: u32,
+    ) -> Result<(), TestCaseError> {
+        let mut plain = QuaternaryHeap::new(E::new(0, 0, 0));
+        let mut compacted = QuaternaryHeap::new(E::new(0, 0, 0));
+        for (b, &k) in batches.iter().zip(pops) {
+            let mut buf: Vec<E> = b.iter().map(|&(i, c)| entry((i, c % p))).collect();
+            buf.retain(|e| e.coef() != 0);
+            let mut buf2 = buf.clone();
+            plain.reserve_total(plain.len() + buf.len());
+            plain.append(&mut buf);
+            compacted.reserve_total(compacted.len() + buf2.len());
+            compacted.append(&mut buf2);
+            compact(&mut compacted, p);
+            for _ in 0..k {
+                prop_assert_eq!(pop_combined(&mut compacted, p), pop_combined(&mut plain, p));
+            }
+        }
+        loop {
+            let (a, b) = (pop_combined(&mut compacted, p), pop_combined(&mut plain, p));
+            prop_assert_eq!(a, b);
+            if a.is_none() {
+                return Ok(());
+            }
+        }
+    }
+
+    proptest! {
+        /// Compacting the working heap between additions and pops changes nothing the pivot
+        /// search sees, for both entry layouts and several moduli.
+        #[test]
+        fn compaction_keeps_the_column(
+            batches in proptest::collection::vec(
+                proptest::collection::vec((0u64..60, 1u32..7), 0..40), 1..8),
+            pops in proptest::collection::vec(0usize..6, 8),
+            p in prop_oneof![Just(2u32), Just(3), Just(5), Just(7)],
+        ) {
+            check_compaction::<Packed32>(&batches, &pops, p)?;
+            check_compaction::<Wide>(&batches, &pops, p)?;
+        }
+    }
+
+    /// Regression for the capped reduction: a working column of cancelling pairs, whose raw
+    /// entries need four times the cap, is held within it by compaction and keeps its content.
+    #[test]
+    fn heap_of_cancelling_pairs_stays_under_cap() {
+        let p = 3;
+        let cap_entries = 4096;
+        let meter = MemoryMeter::new(QuaternaryHeap::<Packed32>::bytes_for(cap_entries), 0);
+        let mut heap = QuaternaryHeap::new(Packed32::new(0, 0, 0));
+        let mut claim = Claim::default();
+        let mut reference: BTreeMap<u64, u32> = BTreeMap::new();
+        // 8 rounds of 2048 entries: 1000 distinct survivors, the rest cancel mod 3.
+        for round in 0..8u64 {
+            let mut buf = Vec::new();
+            for i in 0..1024u64 {
+                let idx = (i * 7 + round) % 1000;
+                // Coefficients 1 and 2 cancel mod 3, except at the round's own index.
+                buf.push(entry::<Packed32>((idx, 1)));
+                buf.push(entry::<Packed32>((idx, if i == round { 1 } else { 2 })));
+                let c = reference.entry(idx).or_insert(0);
+                *c = (*c + if i == round { 2 } else { 0 }) % p;
+            }
+            reserve_heap(&mut heap, &mut claim, &meter, buf.len(), p)
+                .expect("fits after compaction");
+            heap.append(&mut buf);
+            assert!(claim.bytes() <= QuaternaryHeap::<Packed32>::bytes_for(cap_entries));
+        }
+        let mut got = Vec::new();
+        while let Some((_, idx, c)) = pop_combined(&mut heap, p) {
+            got.push((idx, c));
+        }
+        got.sort_unstable();
+        let want: Vec<(u64, u32)> = reference.into_iter().filter(|&(_, c)| c != 0).collect();
+        assert_eq!(got, want);
+    }
+
+    /// A column of distinct entries cannot be compacted: past the cap the growth is refused.
+    #[test]
+    fn heap_of_distinct_entries_is_refused_at_cap() {
+        let cap_entries = 4096;
+        let meter = MemoryMeter::new(QuaternaryHeap::<Packed32>::bytes_for(cap_entries), 0);
+        let mut heap = QuaternaryHeap::new(Packed32::new(0, 0, 0));
+        let mut claim = Claim::default();
+        let mut refused = false;
+        for round in 0..8u64 {
+            let mut buf: Vec<Packed32> =
+                (0..1024u64).map(|i| entry((round * 1024 + i, 1))).collect();
+            if reserve_heap(&mut heap, &mut claim, &meter, buf.len(), 2).is_err() {
+                refused = true;
+                break;
+            }
+            heap.append(&mut buf);
+        }
+        assert!(refused);
+        assert!(claim.bytes() <= QuaternaryHeap::<Packed32>::bytes_for(cap_entries));
     }
 }

@@ -30,9 +30,12 @@
 //! expected number of higher simplices) is estimated, and inputs above the cap are refused with
 //! [`RipserError::MemoryCap`]. While the reduction runs, every structure that grows (columns to
 //! reduce, pivot maps, stored reduction columns, working heaps of every thread, cocycles) claims
-//! its bytes before allocating, and the computation stops with
-//! [`RipserError::ReductionMemoryCap`] (naming the dimension, the bytes in use and the cap) as
-//! soon as input plus claims would exceed the cap. The counts are container capacities (the heap
+//! its bytes before allocating. Near the cap a working heap that would grow is compacted first
+//! (its cancelling entries dropped, at the price of a sort: slower, same result) and then grows
+//! only by what the cap still allows; the computation stops with
+//! [`RipserError::ReductionMemoryCap`] (naming the dimension, the bytes in use and the cap) when
+//! input plus claims would still exceed the cap. A cap is thus also a way to trade time for
+//! memory: two threads use about twice the working heaps of one, and a cap brings them back. The counts are container capacities (the heap
 //! memory held), so the resident size can exceed them by the allocator's overhead and by the
 //! caller's own copy of the input. Whether a tight cap is reached may depend on the thread count
 //! (each thread has its own working heaps); a computation that succeeds gives the same barcode

@@ -63,6 +63,12 @@ impl MemoryMeter {
         Ok(())
     }
 
+    /// Whether claiming `bytes` more would stay within the cap now (another thread may claim
+    /// first).
+    pub(crate) fn would_fit(&self, bytes: u64) -> bool {
+        self.used.load(Ordering::Relaxed).saturating_add(bytes) <= self.cap
+    }
+
     /// Releases `bytes` claimed before.
     pub(crate) fn shrink(&self, bytes: u64) {
         if bytes != 0 {

@@ -99,9 +99,9 @@ impl RipsOptions {
         self
     }
     /// Memory cap in bytes: inputs whose up-front estimate exceeds it are refused
-    /// ([`RipserError::MemoryCap`]), and the reduction stops with
-    /// [`RipserError::ReductionMemoryCap`] as soon as the input plus the bytes held by its growing
-    /// structures would exceed it.
+    /// ([`RipserError::MemoryCap`]); near it the reduction compacts its working heaps instead of
+    /// growing them (slower, same result), and it stops with [`RipserError::ReductionMemoryCap`]
+    /// when the input plus the bytes held by its growing structures would still exceed it.
     pub fn memory_cap_bytes(mut self, bytes: u64) -> Self {
         self.memory_cap_bytes = bytes;
         self

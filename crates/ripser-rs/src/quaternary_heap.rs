@@ -229,6 +229,15 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
         self.set(i, e);
     }
 
+    /// Rewrites the elements in place: `f` gets them (in no particular order), must leave the
+    /// first `m` of them in descending order and return `m`; the heap keeps those `m` (a
+    /// descending array is a heap). For merging duplicate entries without a second buffer.
+    pub(crate) fn rewrite(&mut self, f: impl FnOnce(&mut [E]) -> usize) {
+        let m = f(&mut self.data[self.pad..]).min(self.len);
+        self.data.truncate(self.pad + m);
+        self.len = m;
+    }
+
     /// Moves all of `buf` into the heap: pushes one by one, or re-heapifies everything when that
     /// is cheaper. Room for them must have been reserved.
     pub(crate) fn append(&mut self, buf: &mut Vec<E>) {

@@ -678,6 +678,28 @@ mod tests {
         assert_eq!(rips_lower_f64(n, &lower, &opts).unwrap(), free);
     }
 
+    /// Under a cap well below the uncapped peak the working heaps are compacted (their cancelling
+    /// entries dropped) instead of the reduction stopping; the barcode, in the same order, is the
+    /// uncapped one, and the metered peak stays under the cap, at 1 and 2 threads.
+    #[test]
+    fn capped_reduction_compacts_heaps() {
+        let n = 160;
+        let lower = tied_lower(n, 20, 7);
+        let opts = RipsOptions::new().max_dim(1);
+        let free = rips_lower_f64(n, &lower, &opts).unwrap();
+        let peak = LAST_PEAK.with(|c| c.get());
+        for (threads, cap) in [(1, peak * 3 / 10), (2, peak / 2)] {
+            let capped = opts.clone().threads(threads).memory_cap_bytes(cap);
+            assert_eq!(
+                rips_lower_f64(n, &lower, &capped).unwrap(),
+                free,
+                "threads {threads}"
+            );
+            let used = LAST_PEAK.with(|c| c.get());
+            assert!(used <= cap, "threads {threads}: peak {used} over cap {cap}");
+        }
+    }
+
     #[test]
     fn generous_cap_gives_same_barcode() {
         for (n, levels, dim) in [(60usize, 4u32, 2usize), (90, 20, 1)] {
@@ -715,16 +737,19 @@ mod tests {
         let n = 50;
         let lower = tied_lower(n, 6, 3);
         let opts = RipsOptions::new().max_dim(2);
-        rips_lower_f64(n, &lower, &opts).unwrap();
+        let free = rips_lower_f64(n, &lower, &opts).unwrap();
         let peak = LAST_PEAK.with(|c| c.get());
-        let small = RipsOptions::new().max_dim(2).memory_cap_bytes(peak - 1);
         let est = estimate_memory(n, lower.len(), 2, (lower.len() * 8) as u64);
-        if est < peak - 1 {
-            assert!(matches!(
-                rips_lower_f64(n, &lower, &small),
-                Err(RipserError::ReductionMemoryCap { .. })
-            ));
-        }
+        assert!(est < peak, "estimate {est}, peak {peak}");
+        // A cap below the uncapped peak but above the estimate: the growth near the cap is
+        // metered and bounded, and the barcode is unchanged.
+        let cap = est + (peak - est) / 10;
+        let small = RipsOptions::new().max_dim(2).memory_cap_bytes(cap);
+        assert_eq!(rips_lower_f64(n, &lower, &small).unwrap(), free);
+        assert!(LAST_PEAK.with(|c| c.get()) <= cap);
+        // At the estimate itself the run is refused.
+        let tiny = RipsOptions::new().max_dim(2).memory_cap_bytes(est);
+        assert!(rips_lower_f64(n, &lower, &tiny).is_err());
         let edges: Vec<(usize, usize, f64)> = (1..n)
             .flat_map(|i| (0..i).map(move |j| (i, j)))
             .zip(&lower)

@@ -82,8 +82,8 @@ fn bad_inputs_fail_cleanly() {
     assert!(err.contains("prime"), "{err}");
 }
 
-/// `--memory-cap-mb`: a tied input whose up-front estimate fits in 4 MiB but whose reduction
-/// outgrows it fails with a clear message and exit code 1; a generous cap gives the normal output.
+/// `--memory-cap-mb`: a tied input whose up-front estimate fits in 2 MiB but whose reduction
+/// outgrows it, even with its working heaps compacted, fails with a clear message and exit code 1; a generous cap gives the normal output.
 #[test]
 fn memory_cap_flag_stops_reduction() {
     use rand::{RngExt, SeedableRng};
@@ -98,12 +98,12 @@ fn memory_cap_flag_stops_reduction() {
         text.push('\n');
     }
     let (code, out, err) = run(
-        &["--format", "lower", "--memory-cap-mb", "4"],
+        &["--format", "lower", "--memory-cap-mb", "2"],
         text.as_bytes(),
     );
     assert_eq!(code, 1, "stdout {out} stderr {err}");
     assert!(
-        err.contains("memory cap of 4194304 bytes reached in dimension 1"),
+        err.contains("memory cap of 2097152 bytes reached in dimension 1"),
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");

@@ -50,8 +50,9 @@ struct Args {
     /// hardly faster than the sequential collapse, for twice the CPU).
     #[arg(long)]
     parallel_collapse: bool,
-    /// Memory cap in MiB (default 16384): refuse inputs estimated above it and stop the
-    /// reduction (exit code 1) as soon as its memory would exceed it.
+    /// Memory cap in MiB (default 16384): refuse inputs estimated above it; near it, compact the
+    /// reduction's working heaps (slower, same output), and stop (exit code 1) if its memory would
+    /// still exceed it.
     #[arg(long, value_name = "MB")]
     memory_cap_mb: Option<u64>,
     /// How a dense matrix is held: auto (full rows up to 16384 points), lower (the lower triangle:

@@ -389,7 +389,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 let (key, idx) = cols[j];
                 self.add_simplex_coboundary(ws, key, idx, 1, dim)?;
                 for e in v.iter().flat_map(|v| v.iter()) {
-                    ws.reserve_red(1)?;
+                    ws.reserve_red(1, self.p)?;
                     ws.red.push(V::Entry::new(e.key, e.idx, e.coef));
                     self.add_simplex_coboundary(ws, e.key, e.idx, e.coef, dim)?;
                 }
@@ -446,7 +446,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 if let Some((fidx, cf)) = zaf {
                     // Paired with its zero-apparent facet, whose reduction column is the facet.
                     let factor = self.cancel_factor(pv.coef(), cf);
-                    ws.reserve_red(1)?;
+                    ws.reserve_red(1, self.p)?;
                     ws.red.push(V::Entry::new(pv.key(), fidx, factor));
                     let own = VEntry {
                         key: pv.key(),
@@ -472,7 +472,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             rest,
             factor,
         };
-        ws.reserve_red(add.rest.as_ref().map_or(0, |r| r.len()) + 1)?;
+        ws.reserve_red(add.rest.as_ref().map_or(0, |r| r.len()) + 1, self.p)?;
         for e in add.entries() {
             ws.red
                 .push(V::Entry::new(e.key, e.idx, self.mul(e.coef, factor)));
