@@ -26,7 +26,7 @@
 //! byte); `ripser-rs --collapse` turns it on.
 //!
 //! Memory: [`RipsOptions::memory_cap_bytes`] (16 GiB by default) is enforced twice. Before
-//! allocating, the predictable part (input copy, edges, columns to reduce; for `max_dim >= 2` the
+//! allocating, what the run surely allocates (input copy, edge lists; for `max_dim >= 2` also the
 //! expected number of higher simplices) is estimated, and inputs above the cap are refused with
 //! [`RipserError::MemoryCap`]. While the reduction runs, every structure that grows (columns to
 //! reduce, pivot maps, stored reduction columns, working heaps of every thread, cocycles) claims

@@ -329,20 +329,24 @@ fn enclosing_radius_v<V: Value>(n: usize, lower: &[V]) -> f64 {
 
 /// Up-front estimate (bytes) of the memory that can be predicted before the reduction runs, for
 /// `n` vertices and `m` edges under the threshold: `base` (the copy of the input and, on the
-/// sparse and collapse paths, the edge lists and bit matrix), 64 bytes per vertex, 96 bytes per
-/// edge (sorted edge list, columns to reduce of dimension 1, pivot map, bookkeeping) and, for
-/// `max_dim >= 2`, 72 bytes per expected simplex of dimension `2..=max_dim` (columns to reduce,
+/// sparse and collapse paths, the edge lists and bit matrix), 64 bytes per vertex, 16 bytes per
+/// edge for the sorted edge list of dimension 0, 8 more per edge when `max_dim >= 1` (every edge
+/// that closes a cycle is then listed as a column or as an apparent pair, 8 bytes at least) and,
+/// for `max_dim >= 2`, 72 bytes per expected simplex of dimension `2..=max_dim` (columns to reduce,
 /// pivot map), the simplex counts taken from an Erdos-Renyi graph of the same edge density.
 ///
-/// It does not, and cannot, bound the stored reduction columns and the working heaps of the
-/// reduction: their size depends on the order of the simplices and on ties (trajectory matrices
-/// with many zero distances make them grow far beyond the columns to reduce). Those are counted
-/// while the reduction runs (see [`crate::memory_meter`]) against the same cap.
+/// Up to dimension 1 it counts only what the computation surely allocates, so a cap is refused up
+/// front only if no run could fit it. It does not, and cannot, bound the columns to reduce (only
+/// edges that are not zero-apparent become columns), the stored reduction columns and the working
+/// heaps: their size depends on the order of the simplices and on ties (trajectory matrices with
+/// many zero distances make them grow far beyond the edges). Those are counted while the
+/// reduction runs (see [`crate::memory_meter`]) against the same cap.
 fn estimate_memory(n: usize, m: usize, max_dim: usize, base: u64) -> u64 {
     let pairs = (n as f64) * (n as f64 - 1.0) / 2.0;
     let density = if pairs > 0.0 { m as f64 / pairs } else { 0.0 };
-    // Edges: sorted list, column list, pivot map, reduction offsets.
-    let mut bytes = base as f64 + (n as f64) * 64.0 + m as f64 * 96.0;
+    // Edges: the sorted list; with dimension 1, the column or apparent-pair list.
+    let per_edge = if max_dim >= 1 { 24.0 } else { 16.0 };
+    let mut bytes = base as f64 + (n as f64) * 64.0 + m as f64 * per_edge;
     let mut binom = n as f64; // C(n, k + 1), running
     for d in 1..=max_dim {
         binom = binom * (n as f64 - d as f64) / (d as f64 + 1.0);
@@ -676,6 +680,42 @@ mod tests {
         // A cap just above the peak lets it through unchanged.
         let opts = RipsOptions::new().max_dim(1).memory_cap_bytes(peak);
         assert_eq!(rips_lower_f64(n, &lower, &opts).unwrap(), free);
+    }
+
+    /// Up to dimension 1 the up-front estimate counts only what the run surely allocates: it is
+    /// never above the metered peak (so a cap is refused up front only if no run could fit),
+    /// with ties and without, in dimensions 0 and 1.
+    #[test]
+    fn estimate_is_below_the_metered_peak() {
+        use rand::{RngExt, SeedableRng};
+        for (n, levels, dim) in [
+            (30usize, 0u32, 1usize),
+            (80, 0, 1),
+            (150, 0, 1),
+            (150, 5, 1),
+            (80, 3, 0),
+            (200, 0, 0),
+        ] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+            let lower: Vec<f64> = (0..n * (n - 1) / 2)
+                .map(|_| {
+                    if levels == 0 {
+                        rng.random_range(0.0..1.0)
+                    } else {
+                        f64::from(rng.random_range(0..levels))
+                    }
+                })
+                .collect();
+            rips_lower_f64(n, &lower, &RipsOptions::new().max_dim(dim)).unwrap();
+            let peak = LAST_PEAK.with(|c| c.get());
+            let thr = enclosing_radius(n, &lower);
+            let m = lower.iter().filter(|&&d| d <= thr).count();
+            let est = estimate_memory(n, m, dim, DenseSquare::<f64>::bytes_for(n));
+            assert!(
+                est <= peak,
+                "n {n} levels {levels} dim {dim}: estimate {est}, peak {peak}"
+            );
+        }
     }
 
     /// Under a cap well below the uncapped peak the working heaps are compacted (their cancelling
