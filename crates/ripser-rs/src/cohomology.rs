@@ -20,7 +20,8 @@ use crate::complex::{Complex, IndexCursor};
 use crate::error::RipserError;
 use crate::heap_entry::HeapEntry;
 use crate::memory_meter::{
-    Claim, MemoryMeter, OverCap, grown_capacity, map_bytes, map_bytes_after_insert, vec_bytes,
+    Claim, MemoryMeter, OverCap, capacity_within_cap, grown_capacity, map_bytes,
+    map_bytes_after_insert, vec_bytes,
 };
 use crate::pivot_map::{PivotMap, pack_pivot, pivot_map_with_capacity, unpack_pivot};
 use crate::quaternary_heap::QuaternaryHeap;
@@ -69,9 +70,16 @@ impl ColumnStore {
         if !v.is_empty() {
             let need = self.entries.len() + v.len();
             if need > self.entries.capacity() {
-                let cap = grown_capacity(self.entries.capacity(), need);
+                let cap = capacity_within_cap(
+                    meter,
+                    self.entries_claim.bytes(),
+                    self.entries.capacity(),
+                    need,
+                    vec_bytes::<VEntry>,
+                );
                 self.entries_claim
                     .at_least(meter, vec_bytes::<VEntry>(cap))?;
+                self.entries.reserve_exact(cap - self.entries.len());
             }
             let slots = if v.len() >= (1 << 24) - 1 { 2 } else { 1 };
             if self.ranges.len() + slots > self.ranges.capacity() {
@@ -251,10 +259,16 @@ impl<'m, E: HeapEntry> Workspace<'m, E> {
     #[inline]
     fn reserve_v_out(&mut self, k: usize) -> Result<(), OverCap> {
         if k > self.v_out.capacity() {
-            let cap = grown_capacity(self.v_out.capacity(), k);
+            let cap = capacity_within_cap(
+                self.meter,
+                self.v_out_claim.bytes(),
+                self.v_out.capacity(),
+                k,
+                vec_bytes::<VEntry>,
+            );
             self.v_out_claim
                 .at_least(self.meter, vec_bytes::<VEntry>(cap))?;
-            self.v_out.reserve(k);
+            self.v_out.reserve_exact(cap - self.v_out.len());
         }
         Ok(())
     }

@@ -148,6 +148,27 @@ impl Claim {
     }
 }
 
+/// Capacity to grow a container of capacity `cap`, holding `claimed` bytes, to so that it holds
+/// `needed` elements of `bytes_of(capacity)` bytes: the amortised doubling of [`grown_capacity`]
+/// when the meter can grant it; near the cap, a sixteenth more than needed, or just what is
+/// needed (the claim itself may still be refused).
+pub(crate) fn capacity_within_cap(
+    meter: &MemoryMeter,
+    claimed: u64,
+    cap: usize,
+    needed: usize,
+    bytes_of: impl Fn(usize) -> u64,
+) -> usize {
+    let fits = |c: usize| meter.would_fit(bytes_of(c).saturating_sub(claimed));
+    [
+        grown_capacity(cap, needed),
+        needed.saturating_add(needed / 16),
+    ]
+    .into_iter()
+    .find(|&c| fits(c))
+    .unwrap_or(needed)
+}
+
 /// Capacity a `Vec` of capacity `cap` grows to when it must hold `needed` elements (std's
 /// amortised doubling, at least 4).
 #[inline]

@@ -43,11 +43,19 @@ struct Owner {
     col: usize,
     key: u64,
     coef: u32,
-    v: Option<Arc<[VEntry]>>,
+    v: Option<Column>,
 }
 
+/// A stored reduction column (shared by the owner entry and the columns that add it).
+type Column = Arc<Vec<VEntry>>;
+
+/// Reduction columns of at least this many entries are handed over to their snapshot instead of
+/// copied (no second buffer of that size, even for a moment). Tiny in the unit tests, so that
+/// their multi-thread runs take this path.
+const MOVE_COLUMN: usize = if cfg!(test) { 2 } else { 1 << 14 };
+
 /// An earlier owner's pivot coefficient, position and reduction column.
-type Snapshot = (u32, usize, Option<Arc<[VEntry]>>);
+type Snapshot = (u32, usize, Option<Column>);
 
 type Shard = HashMap<u64, Owner, BuildHasherDefault<IndexHasher>>;
 
@@ -77,7 +85,7 @@ impl Table {
 /// column took its pivot over.
 enum Task {
     Fresh(usize),
-    Resume(usize, Option<Arc<[VEntry]>>),
+    Resume(usize, Option<Column>),
 }
 
 /// Shared state of one phase.
@@ -101,7 +109,7 @@ struct Phase<'t> {
 /// coefficients) of a reduction column to a working coboundary.
 struct Addition {
     own: VEntry,
-    rest: Option<Arc<[VEntry]>>,
+    rest: Option<Column>,
     factor: u32,
 }
 
@@ -300,13 +308,26 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             }
         }
         // The snapshot: the (combined) reduction column.
-        let v: Option<Arc<[VEntry]>> = if ws.red.is_empty() {
+        let v: Option<Column> = if ws.red.is_empty() {
             None
         } else {
             self.drain_reduction(ws)?;
-            (!ws.v_out.is_empty()).then(|| Arc::from(&ws.v_out[..]))
+            if ws.v_out.is_empty() {
+                None
+            } else if ws.v_out.len() >= MOVE_COLUMN {
+                // The buffer itself becomes the snapshot; its claim passes to the snapshot's.
+                let mut taken = std::mem::take(&mut ws.v_out);
+                taken.shrink_to_fit();
+                ws.v_out_claim.release(ws.meter);
+                Some(Arc::new(taken))
+            } else {
+                Some(Arc::new(ws.v_out.clone()))
+            }
         };
-        let bytes = v.as_ref().map_or(0, |v| vec_bytes::<VEntry>(v.len()) + 16) + ENTRY_BYTES;
+        let bytes = v
+            .as_ref()
+            .map_or(0, |v| vec_bytes::<VEntry>(v.capacity()) + 40)
+            + ENTRY_BYTES;
         ws.meter.grow(bytes)?;
         phase.held.fetch_add(bytes, Ordering::Relaxed);
         let mut shard = phase.table.lock(pv.idx());
