@@ -130,8 +130,9 @@ impl ColumnStore {
 /// Near the memory cap, where doubling would be refused, the heap is compacted first: its entries
 /// are sorted, those of one simplex merged (coefficients added mod `p`) and those that cancel
 /// dropped (the working columns of hard reductions hold many such pairs). If that leaves less
-/// than a quarter of the heap free, it grows by what the cap still allows; the growth is refused
-/// only if the heap cannot grow and less than an eighth of it is free. Near the cap the reduction
+/// than a quarter of the heap free, it grows by what the cap still allows (doubling, or just
+/// enough to leave an eighth free); the growth is refused only if neither fits and less than an
+/// eighth of it is free. Near the cap the reduction
 /// trades time for memory instead of stopping; away from it none of this runs.
 fn reserve_heap<E: HeapEntry>(
     heap: &mut QuaternaryHeap<E>,
@@ -153,25 +154,39 @@ fn reserve_heap<E: HeapEntry>(
         Ok(())
     };
     let doubled = grown_capacity(heap.capacity(), need);
-    if heap.is_empty() || fits(claim, doubled) {
+    if fits(claim, doubled) {
         return grow(heap, claim, doubled);
     }
+    if heap.is_empty() {
+        // Nothing to compact (a capacity left from an earlier column).
+        let c = capacity_within_cap(meter, claim.bytes(), heap.capacity(), need, bytes);
+        return grow(heap, claim, c);
+    }
     compact(heap, p);
+    #[cfg(test)]
+    COMPACTIONS.with(|c| c.set(c.get() + 1));
     let (need, cap) = (heap.len() + k, heap.capacity());
     if need <= cap && cap - need >= cap / 4 {
         return Ok(());
     }
-    let target = [cap.saturating_mul(2), cap.saturating_add(cap / 16), need]
+    // Every growth from here leaves an eighth of the heap free, so that each compaction pays
+    // for at least that many pushes; if none fits, go on in the room left only while that is an
+    // eighth or more, else refuse (rather than compact at every push).
+    let least = need.saturating_add(cap / 8);
+    match [least.max(cap.saturating_mul(2)), least]
         .into_iter()
-        .map(|c| c.max(need))
-        .find(|&c| c > cap && fits(claim, c));
-    match target {
+        .find(|&c| fits(claim, c))
+    {
         Some(c) => grow(heap, claim, c),
-        // Go on in the room left only while it is an eighth or more (each compaction then pays
-        // for at least that many pushes); else refuse, rather than compact at every push.
         None if need <= cap && cap - need >= cap / 8 => Ok(()),
-        None => grow(heap, claim, cap.saturating_add(cap / 8).max(need)),
+        None => grow(heap, claim, least),
     }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Compactions run on this thread (the tests check that capped runs take that path).
+    pub(crate) static COMPACTIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// Sorts the heap's entries, merging those of one simplex and dropping those that cancel (see
@@ -1428,7 +1443,7 @@ mod tests {
         let mut heap = QuaternaryHeap::new(Packed32::new(0, 0, 0));
         let mut claim = Claim::default();
         let mut reference: BTreeMap<u64, u32> = BTreeMap::new();
-        // 8 rounds of 2048 entries: 1000 distinct survivors, the rest cancel mod 3.
+        // 8 rounds of 2048 entries on 1000 indices: at most 8 survive, the rest cancel mod 3.
         for round in 0..8u64 {
             let mut buf = Vec::new();
             for i in 0..1024u64 {
@@ -1442,8 +1457,17 @@ mod tests {
             reserve_heap(&mut heap, &mut claim, &meter, buf.len(), p)
                 .expect("fits after compaction");
             heap.append(&mut buf);
-            assert!(claim.bytes() <= QuaternaryHeap::<Packed32>::bytes_for(cap_entries));
+            // The claim is the heap's capacity, within the cap.
+            assert_eq!(
+                claim.bytes(),
+                QuaternaryHeap::<Packed32>::bytes_for(heap.capacity())
+            );
+            assert!(heap.capacity() <= cap_entries);
         }
+        assert!(
+            COMPACTIONS.with(|c| c.get()) >= 2,
+            "the cap never forced a compaction"
+        );
         let mut got = Vec::new();
         while let Some((_, idx, c)) = pop_combined(&mut heap, p) {
             got.push((idx, c));
@@ -1471,6 +1495,15 @@ mod tests {
             heap.append(&mut buf);
         }
         assert!(refused);
-        assert!(claim.bytes() <= QuaternaryHeap::<Packed32>::bytes_for(cap_entries));
+        // Refused only once the distinct entries fill the cap (less than an eighth left).
+        assert!(
+            (heap.len() + 1024) * 8 > cap_entries * 7,
+            "refused early at {} entries",
+            heap.len()
+        );
+        assert_eq!(
+            claim.bytes(),
+            QuaternaryHeap::<Packed32>::bytes_for(heap.capacity())
+        );
     }
 }

@@ -141,6 +141,12 @@ impl Claim {
         self.bytes
     }
 
+    /// Hands the claimed bytes over to another owner (returned) without giving them back to the
+    /// meter; this claim is left empty.
+    pub(crate) fn hand_over(&mut self) -> u64 {
+        std::mem::take(&mut self.bytes)
+    }
+
     /// Releases everything.
     pub(crate) fn release(&mut self, meter: &MemoryMeter) {
         meter.shrink(self.bytes);
@@ -150,8 +156,9 @@ impl Claim {
 
 /// Capacity to grow a container of capacity `cap`, holding `claimed` bytes, to so that it holds
 /// `needed` elements of `bytes_of(capacity)` bytes: the amortised doubling of [`grown_capacity`]
-/// when the meter can grant it; near the cap, a sixteenth more than needed, or just what is
-/// needed (the claim itself may still be refused).
+/// when the meter can grant it, else (near the cap) a sixteenth more than needed. Never just
+/// `needed`: growing by one push at a time would copy the container at every push. The claim of
+/// the result may still be refused.
 pub(crate) fn capacity_within_cap(
     meter: &MemoryMeter,
     claimed: u64,
@@ -159,14 +166,12 @@ pub(crate) fn capacity_within_cap(
     needed: usize,
     bytes_of: impl Fn(usize) -> u64,
 ) -> usize {
-    let fits = |c: usize| meter.would_fit(bytes_of(c).saturating_sub(claimed));
-    [
-        grown_capacity(cap, needed),
-        needed.saturating_add(needed / 16),
-    ]
-    .into_iter()
-    .find(|&c| fits(c))
-    .unwrap_or(needed)
+    let doubled = grown_capacity(cap, needed);
+    if meter.would_fit(bytes_of(doubled).saturating_sub(claimed)) {
+        doubled
+    } else {
+        needed.saturating_add(needed / 16)
+    }
 }
 
 /// Capacity a `Vec` of capacity `cap` grows to when it must hold `needed` elements (std's

@@ -308,6 +308,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             }
         }
         // The snapshot: the (combined) reduction column.
+        let mut handed = 0;
         let v: Option<Column> = if ws.red.is_empty() {
             None
         } else {
@@ -315,10 +316,10 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             if ws.v_out.is_empty() {
                 None
             } else if ws.v_out.len() >= MOVE_COLUMN {
-                // The buffer itself becomes the snapshot; its claim passes to the snapshot's.
+                // The buffer itself becomes the snapshot, and its claim passes to the snapshot's.
                 let mut taken = std::mem::take(&mut ws.v_out);
                 taken.shrink_to_fit();
-                ws.v_out_claim.release(ws.meter);
+                handed = ws.v_out_claim.hand_over();
                 Some(Arc::new(taken))
             } else {
                 Some(Arc::new(ws.v_out.clone()))
@@ -328,7 +329,11 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
             .as_ref()
             .map_or(0, |v| vec_bytes::<VEntry>(v.capacity()) + 40)
             + ENTRY_BYTES;
-        ws.meter.grow(bytes)?;
+        if bytes >= handed {
+            ws.meter.grow(bytes - handed)?;
+        } else {
+            ws.meter.shrink(handed - bytes);
+        }
         phase.held.fetch_add(bytes, Ordering::Relaxed);
         let mut shard = phase.table.lock(pv.idx());
         match shard.get_mut(&pv.idx()) {
