@@ -132,8 +132,9 @@ impl ColumnStore {
 /// dropped (the working columns of hard reductions hold many such pairs). If that leaves less
 /// than a quarter of the heap free, it grows by what the cap still allows (doubling, or just
 /// enough to leave an eighth free); the growth is refused only if neither fits and less than an
-/// eighth of it is free. Near the cap the reduction
-/// trades time for memory instead of stopping; away from it none of this runs.
+/// eighth of it is free. Near the cap the reduction trades time for memory instead of stopping;
+/// away from it none of this runs.
+#[inline]
 fn reserve_heap<E: HeapEntry>(
     heap: &mut QuaternaryHeap<E>,
     claim: &mut Claim,
@@ -141,10 +142,22 @@ fn reserve_heap<E: HeapEntry>(
     k: usize,
     p: u32,
 ) -> Result<(), OverCap> {
-    let need = heap.len() + k;
-    if need <= heap.capacity() {
+    if heap.len() + k <= heap.capacity() {
         return Ok(());
     }
+    grow_heap(heap, claim, meter, k, p)
+}
+
+/// The growing part of [`reserve_heap`] (rare: out of line).
+#[inline(never)]
+fn grow_heap<E: HeapEntry>(
+    heap: &mut QuaternaryHeap<E>,
+    claim: &mut Claim,
+    meter: &MemoryMeter,
+    k: usize,
+    p: u32,
+) -> Result<(), OverCap> {
+    let need = heap.len() + k;
     let bytes = |cap: usize| QuaternaryHeap::<E>::bytes_for(cap);
     let fits =
         |claim: &Claim, cap: usize| meter.would_fit(bytes(cap).saturating_sub(claim.bytes()));
