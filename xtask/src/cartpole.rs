@@ -18,121 +18,58 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Result, bail};
-use homology_cluster::{
-    ClusterOptions, ClusterReport, cluster_trajectories, plot_persistence_diagram,
+use homology_cluster::plot_persistence_diagram;
+use memory_of_motion::families::CartpoleFamily;
+use memory_of_motion::{
+    Clustering, Dataset, FeatureSpace, GenerationParams, NoProgress, ProblemFamily, cluster_family,
+    dataset_file, generate, label_agreement, mean_sd,
 };
-use memory_of_motion::scenarios::CartpoleScenario;
-use memory_of_motion::{Dataset, GenerationParams, NoProgress, dataset_file, generate};
 use serde_json::json;
-use traj_distance::Trajectories;
 
 use crate::plots::{Band, Line, Panel, class_colour, grid};
 
-/// Terminal weight of the paper's cart-pole (`CartpoleTask::default().terminal_weight`).
-const TERMINAL_WEIGHT: f64 = 100.0;
-/// Trajectories kept for the persistent homology.
-const FILTRATION_TRAJECTORIES: usize = 25;
-
-/// The states of a cart-pole dataset in SO(2) form, `n x (T + 1) x 5`.
-pub fn so2_states(ds: &Dataset) -> Vec<f64> {
-    ds.states
-        .chunks_exact(4)
-        .flat_map(|x| dynamics::so2_features(&[x[0], x[1], x[2], x[3]]))
-        .collect()
-}
-
-/// Two accepted ends are at most this far apart in (unweighted) SO(2) features.
-pub fn end_tolerance(terminal_cost_max: f64) -> f64 {
-    2.0 * (terminal_cost_max / TERMINAL_WEIGHT).sqrt()
-}
-
-/// Clustering options for a cart-pole set of `n` solutions.
-pub fn options(
-    n: usize,
-    velocity_scale: f64,
-    terminal_cost_max: f64,
-    threads: usize,
-) -> ClusterOptions {
-    let weights = vec![1.0, 1.0, 1.0, velocity_scale, velocity_scale];
-    let max_w = weights.iter().copied().fold(0.0, f64::max);
-    ClusterOptions {
-        weights: Some(weights),
-        filtration_trajectory_stride: n.div_ceil(FILTRATION_TRAJECTORIES).max(1),
-        filtration_knot_stride: 2,
-        join_tolerance: Some(end_tolerance(terminal_cost_max) * max_w),
-        n_threads: threads,
-        ..ClusterOptions::default()
-    }
-}
-
-/// Fraction of items whose label agrees with `truth` (0/1) under the best label permutation (for two labels);
-/// for other label counts, the purity (each cluster counted as its majority class).
-pub fn agreement(labels: &[usize], truth: &[usize]) -> f64 {
-    let n = labels.len().max(1) as f64;
-    let k = labels.iter().copied().max().map_or(0, |m| m + 1);
-    if k == 2 {
-        let same = labels.iter().zip(truth).filter(|(a, b)| a == b).count() as f64;
-        return (same / n).max(1.0 - same / n);
-    }
-    let mut correct = 0;
-    for c in 0..k {
-        let ones = labels
-            .iter()
-            .zip(truth)
-            .filter(|(l, t)| **l == c && **t == 1)
-            .count();
-        let all = labels.iter().filter(|l| **l == c).count();
-        correct += ones.max(all - ones);
-    }
-    correct as f64 / n
-}
-
-/// 1 when the pole's net rotation `theta_T - theta_0` is negative, else 0 (the swing direction).
+/// The swing direction of every solution (the ground truth the labels are compared with).
 fn swing_direction(ds: &Dataset) -> Vec<usize> {
-    (0..ds.len())
-        .map(|i| {
-            let s = ds.states_of(i);
-            usize::from(s[ds.horizon * 4 + 1] - s[1] < 0.0)
-        })
-        .collect()
+    CartpoleFamily::swing_direction(&ds.states, ds.knots())
 }
 
 struct SetResult {
     ds: Dataset,
-    report: ClusterReport,
+    report: homology_cluster::ClusterReport,
+    clustering: Clustering,
     generation_s: f64,
 }
 
 fn run_set(
     name: &str,
-    scenario: &CartpoleScenario,
+    family: &CartpoleFamily,
     params: &GenerationParams,
-    velocity_scale: f64,
     out: &Path,
 ) -> Result<SetResult> {
     let t0 = Instant::now();
-    let ds = generate(scenario, params, &NoProgress)?;
+    let ds = generate(family, params, &NoProgress)?;
     let generation_s = t0.elapsed().as_secs_f64();
     if ds.len() < 2 {
         bail!("{name}: only {} accepted solutions", ds.len());
     }
-    dataset_file::save(&out.join(format!("{name}.momd")), &ds)?;
     let npy = out.join(format!("{name}_npy"));
     std::fs::create_dir_all(&npy)?;
     ds.export_npy(&npy)?;
-    let feats = so2_states(&ds);
+    let feats = family.features(&ds.states, ds.knots())?;
     std::fs::write(
         npy.join("states_so2.npy"),
-        memory_of_motion::npy_bytes(&feats, &[ds.len() as u64, ds.knots() as u64, 5])?,
+        memory_of_motion::npy_bytes(
+            &feats.data,
+            &[ds.len() as u64, ds.knots() as u64, feats.n_dims as u64],
+        )?,
     )?;
-    let t = Trajectories::new(&feats, ds.len(), ds.knots(), 5)?;
-    let opts = options(
-        ds.len(),
-        velocity_scale,
-        scenario.terminal_cost_max,
-        params.threads,
-    );
-    let report = cluster_trajectories(&t, &opts)?;
+    let opts = family.cluster_options(ds.len()).threads(params.threads);
+    let clustering = cluster_family(family, &ds, FeatureSpace::Family, &opts, &mut |_| {})?;
+    let Some(report) = clustering.report.clone() else {
+        bail!("{name}: the clustering kept no report");
+    };
+    let ds = ds.with_clustering(clustering.clone())?;
+    dataset_file::save(&out.join(format!("{name}.momd")), &ds)?;
     println!(
         "{name}: {} solutions from {} starts (acceptance {:.1}%, {:.1} s); {} clusters (H1 lifetimes {:.3?}), \
          persistent homology of {} segments in {:.1} s",
@@ -149,29 +86,12 @@ fn run_set(
     Ok(SetResult {
         ds,
         report,
+        clustering,
         generation_s,
     })
 }
 
-fn cluster_sizes(labels: &[usize], k: usize) -> Vec<usize> {
-    (0..k)
-        .map(|c| labels.iter().filter(|l| **l == c).count())
-        .collect()
-}
-
-fn mean_std(rows: &[&[f64]]) -> Vec<(f64, f64)> {
-    let len = rows.first().map_or(0, |r| r.len());
-    (0..len)
-        .map(|k| {
-            let n = rows.len() as f64;
-            let m = rows.iter().map(|r| r[k]).sum::<f64>() / n;
-            let v = rows.iter().map(|r| (r[k] - m).powi(2)).sum::<f64>() / n;
-            (m, v.sqrt())
-        })
-        .collect()
-}
-
-fn plots(name: &str, ds: &Dataset, r: &ClusterReport, out: &Path) -> Result<()> {
+fn plots(name: &str, ds: &Dataset, r: &homology_cluster::ClusterReport, out: &Path) -> Result<()> {
     let dt = 1.0 / ds.horizon as f64; // plotted against normalised time
     let k = r.num_clusters;
     let names = ["x (m)", "theta (rad)", "xdot (m/s)", "thetadot (rad/s)"];
@@ -232,7 +152,10 @@ fn plots(name: &str, ds: &Dataset, r: &ClusterReport, out: &Path) -> Result<()> 
     let mut mean_lines = Vec::new();
     let mut bands = Vec::new();
     let mut add = |rows: &[&[f64]], colour, label: String| {
-        let ms = mean_std(rows);
+        let len = rows.first().map_or(0, |r| r.len());
+        let ms: Vec<(f64, f64)> = (0..len)
+            .map(|k| mean_sd(&rows.iter().map(|r| r[k]).collect::<Vec<_>>()))
+            .collect();
         mean_lines.push(Line {
             points: ms
                 .iter()
@@ -305,36 +228,39 @@ pub fn run(args: &crate::Flags) -> Result<()> {
         seed,
         threads,
     };
-    let zero_sc = CartpoleScenario::zero_start();
-    let zero = run_set(
-        "zero_start",
-        &zero_sc,
-        &params(zero_starts, 1, seed),
+    let zero_sc = CartpoleFamily {
         velocity_scale,
-        &out,
-    )?;
-    let rand_sc = CartpoleScenario::random_starts();
+        ..CartpoleFamily::zero_start()
+    };
+    let zero = run_set("zero_start", &zero_sc, &params(zero_starts, 1, seed), &out)?;
+    let rand_sc = CartpoleFamily {
+        velocity_scale,
+        ..CartpoleFamily::random_starts()
+    };
     let random = run_set(
         "random_start",
         &rand_sc,
         &params(random_starts, per_start, seed + 1),
-        velocity_scale,
         &out,
     )?;
 
     // The velocity scaling: how many classes each set gives (random set only: its filtration is fast).
     let mut sweep = Vec::new();
     for s in [1.0, 0.5, 0.2, 0.1, 0.05] {
-        let feats = so2_states(&random.ds);
-        let t = Trajectories::new(&feats, random.ds.len(), random.ds.knots(), 5)?;
-        let r = cluster_trajectories(
-            &t,
-            &options(random.ds.len(), s, rand_sc.terminal_cost_max, threads),
+        let opts = rand_sc
+            .cluster_options_scaled(random.ds.len(), s)
+            .threads(threads);
+        let r = cluster_family(
+            &rand_sc,
+            &random.ds,
+            FeatureSpace::Family,
+            &opts,
+            &mut |_| {},
         )?;
         sweep.push(json!({
             "velocity_scale": s,
             "num_clusters_random_start": r.num_clusters,
-            "h1_lifetimes_desc": &r.half_life.lifetimes_desc[..r.half_life.lifetimes_desc.len().min(4)],
+            "h1_lifetimes_desc": &r.h1_lifetimes[..r.h1_lifetimes.len().min(4)],
         }));
         println!(
             "velocity scale {s}: random start {} clusters",
@@ -343,7 +269,7 @@ pub fn run(args: &crate::Flags) -> Result<()> {
     }
 
     let swing = swing_direction(&zero.ds);
-    let set_json = |s: &SetResult, sc: &CartpoleScenario| {
+    let set_json = |s: &SetResult, sc: &CartpoleFamily| {
         let r = &s.report;
         json!({
             "n_solutions": s.ds.len(),
@@ -352,7 +278,7 @@ pub fn run(args: &crate::Flags) -> Result<()> {
             "acceptance_rate": s.ds.acceptance_rate(),
             "seed": s.ds.seed,
             "num_clusters": r.num_clusters,
-            "cluster_sizes": cluster_sizes(&r.labels, r.num_clusters),
+            "cluster_sizes": s.clustering.sizes(),
             "h1": r.h1,
             "h1_lifetimes_desc": &r.half_life.lifetimes_desc[..r.half_life.lifetimes_desc.len().min(8)],
             "separating_distance": r.separating_distance,
@@ -360,8 +286,8 @@ pub fn run(args: &crate::Flags) -> Result<()> {
             "n_filtration_trajectories": r.n_filtration_trajectories,
             "joined_start_pairs": r.joined_start_pairs,
             "joined_end_pairs": r.joined_end_pairs,
-            "end_join_tolerance": end_tolerance(sc.terminal_cost_max),
-            "labels_match_swing_direction": agreement(&r.labels, &swing_direction(&s.ds)),
+            "end_join_tolerance": sc.end_tolerance(),
+            "labels_match_swing_direction": label_agreement(&r.labels, &swing_direction(&s.ds)),
             "generation_seconds": s.generation_s,
             "filtration_seconds": r.timings.segment_matrix_s + r.timings.persistence_s,
             "timings": r.timings,
@@ -376,10 +302,10 @@ pub fn run(args: &crate::Flags) -> Result<()> {
         "num_clusters_zero_start": zero.report.num_clusters,
         "num_clusters_random_start": random.report.num_clusters,
         "cluster_sizes": {
-            "zero_start": cluster_sizes(&zero.report.labels, zero.report.num_clusters),
-            "random_start": cluster_sizes(&random.report.labels, random.report.num_clusters),
+            "zero_start": zero.clustering.sizes(),
+            "random_start": random.clustering.sizes(),
         },
-        "labels_match_swing_direction": agreement(&zero.report.labels, &swing),
+        "labels_match_swing_direction": label_agreement(&zero.report.labels, &swing),
         "generation_seconds": zero.generation_s + random.generation_s,
         "filtration_seconds": zero.report.timings.segment_matrix_s + zero.report.timings.persistence_s
             + random.report.timings.segment_matrix_s + random.report.timings.persistence_s,
@@ -395,28 +321,9 @@ pub fn run(args: &crate::Flags) -> Result<()> {
     println!(
         "zero start: {} classes, labels match the swing direction: {:.3}; random start: {} classes -> {}",
         zero.report.num_clusters,
-        agreement(&zero.report.labels, &swing),
+        label_agreement(&zero.report.labels, &swing),
         random.report.num_clusters,
         out.display()
     );
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn agreement_allows_the_permutation() {
-        assert_eq!(agreement(&[0, 0, 1, 1], &[1, 1, 0, 0]), 1.0);
-        assert_eq!(agreement(&[0, 1, 1, 1], &[0, 0, 1, 1]), 0.75);
-        // Three clusters: purity.
-        assert_eq!(agreement(&[0, 1, 2, 2], &[0, 0, 1, 0]), 0.75);
-    }
-
-    #[test]
-    fn end_tolerance_follows_the_acceptance_threshold() {
-        assert!((end_tolerance(1.0) - 0.2).abs() < 1e-12);
-        assert!((end_tolerance(0.1) - 2.0 * 0.001f64.sqrt()).abs() < 1e-12);
-    }
 }

@@ -13,14 +13,15 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 
 use crate::Flags;
-use homology_cluster::{
-    ClusterOptions, ClusterReport, cluster_trajectories, plot_persistence_diagram,
+use homology_cluster::plot_persistence_diagram;
+use memory_of_motion::families::QuadrotorMazeFamily;
+use memory_of_motion::{
+    Clustering, Dataset, FeatureSpace, GenerationParams, ProblemFamily, cluster_family,
+    dataset_file, generate,
 };
-use memory_of_motion::scenarios::QuadrotorMazeScenario;
-use memory_of_motion::{Dataset, GenerationParams, Progress, dataset_file, generate};
 use plotters::prelude::*;
 use serde_json::json;
-use traj_distance::Trajectories;
+use traj_distance::Preprocess;
 
 /// Options of the experiment.
 #[derive(Debug, Clone)]
@@ -69,12 +70,13 @@ impl Options {
     }
 }
 
-/// A state space for the filtration: name, dimensions, optional weights.
-type StateSpace = (&'static str, Vec<usize>, Option<Vec<f64>>);
+/// A state space for the filtration: name and preprocessing (dimensions, weights).
+type StateSpace = (&'static str, Preprocess);
 
-struct Bar(indicatif::ProgressBar);
+/// A progress bar for the generation.
+pub struct Bar(pub indicatif::ProgressBar);
 
-impl Progress for Bar {
+impl memory_of_motion::Progress for Bar {
     fn advance(&self, done: usize, total: usize) {
         self.0.set_length(total as u64);
         self.0.set_position(done as u64);
@@ -87,7 +89,7 @@ impl Progress for Bar {
 /// Bad options, generation, clustering or I/O failures.
 pub fn run(flags: &Flags) -> Result<()> {
     let o = Options::parse(flags)?;
-    let scenario = QuadrotorMazeScenario::default();
+    let family = QuadrotorMazeFamily::default();
     let params = GenerationParams {
         n_starts: o.starts,
         solutions_per_start: 1,
@@ -98,11 +100,12 @@ pub fn run(flags: &Flags) -> Result<()> {
     };
     let (ds, generation_seconds) = if let Some(path) = &o.dataset {
         let ds = dataset_file::load(path)?;
-        if ds.system != "quadrotor-maze" {
+        if ds.family != family.name() {
             bail!(
-                "{} holds a `{}` dataset, not a quadrotor-maze one",
+                "{} holds a `{}` dataset, not a {} one",
                 path.display(),
-                ds.system
+                ds.family,
+                family.name()
             );
         }
         eprintln!("using {} ({} solutions)", path.display(), ds.len());
@@ -114,7 +117,7 @@ pub fn run(flags: &Flags) -> Result<()> {
         );
         let bar = indicatif::ProgressBar::new(o.starts as u64);
         let t = Instant::now();
-        let ds = generate(&scenario, &params, &Bar(bar.clone()))?;
+        let ds = generate(&family, &params, &Bar(bar.clone()))?;
         bar.finish_and_clear();
         let seconds = t.elapsed().as_secs_f64();
         eprintln!(
@@ -122,37 +125,37 @@ pub fn run(flags: &Flags) -> Result<()> {
             ds.len(),
             ds.n_attempts
         );
-        dataset_file::save(&o.out.join("maze.momd"), &ds)?;
         ds.export_npy(&o.out)?;
         (ds, seconds)
     };
 
-    let trajectories = Trajectories::new(&ds.states, ds.len(), ds.knots(), ds.nx)?;
-    let stride = (ds.len() / o.filtration_trajectories).max(1);
+    let base = family.cluster_options_with(ds.len(), o.filtration_trajectories);
+    let stride = base.filtration_trajectory_stride;
     let spaces: [StateSpace; 3] = [
-        ("3d", (0..3).collect(), None),
-        ("6d", (0..6).collect(), None),
+        ("3d", Preprocess::new().dims((0..3).collect())),
+        ("6d", Preprocess::new().dims((0..6).collect())),
         (
             "12d",
-            (0..12).collect(),
-            Some((0..12).map(|i| if i < 6 { 1.0 } else { 0.2 }).collect()),
+            Preprocess::new()
+                .dims((0..12).collect())
+                .weights((0..12).map(|i| if i < 6 { 1.0 } else { 0.2 }).collect()),
         ),
     ];
     let mut per_space = serde_json::Map::new();
-    let mut labels_3d = Vec::new();
-    for (name, dims, weights) in spaces {
-        let opts = ClusterOptions {
-            dims: Some(dims),
-            weights,
-            filtration_trajectory_stride: stride,
-            filtration_knot_stride: 2,
-            n_threads: o.threads,
-            ..ClusterOptions::default()
-        };
+    let mut clustering_3d: Option<Clustering> = None;
+    for (name, preprocess) in spaces {
+        let opts = homology_cluster::ClusterOptions {
+            preprocess,
+            ..base.clone()
+        }
+        .threads(o.threads);
         eprintln!(
             "clustering in {name} (filtration on every {stride}th trajectory, every 2nd knot)..."
         );
-        let r = cluster_trajectories(&trajectories, &opts)?;
+        let c = cluster_family(&family, &ds, FeatureSpace::Family, &opts, &mut |_| {})?;
+        let Some(r) = c.report.as_ref() else {
+            bail!("{name}: the clustering kept no report");
+        };
         eprintln!(
             "  {name}: {} classes, {} segments, persistence {:.1} s, pairwise {:.1} s",
             r.num_clusters, r.n_segments, r.timings.persistence_s, r.timings.pairwise_s
@@ -164,16 +167,19 @@ pub fn run(flags: &Flags) -> Result<()> {
             Some(r.half_life.cut_lifetime),
             &format!("quadrotor maze, {name}: {} classes", r.num_clusters),
         )?;
-        per_space.insert(name.into(), space_summary(&r));
+        per_space.insert(name.into(), space_summary(&c, r));
         if name == "3d" {
-            labels_3d = r.labels.clone();
+            clustering_3d = Some(c);
         }
     }
-    memory_of_motion::dataset_file::write_atomic(
-        &o.out.join("labels.json"),
-        serde_json::to_string(&labels_3d)?.as_bytes(),
-    )?;
-    let maze = &scenario.maze;
+    let Some(clustering_3d) = clustering_3d else {
+        bail!("no 3-D clustering");
+    };
+    let labels_3d = clustering_3d.labels.clone();
+    // The dataset carries its 3-D classes (what `cargo xtask warmstart` trains on).
+    let ds = ds.with_clustering(clustering_3d)?;
+    dataset_file::save(&o.out.join("maze.momd"), &ds)?;
+    let maze = &family.maze;
     for (a, b, name) in [(0, 1, "xy"), (0, 2, "xz"), (1, 2, "yz")] {
         plot_projection(
             &o.out.join(format!("maze_{name}.svg")),
@@ -185,10 +191,11 @@ pub fn run(flags: &Flags) -> Result<()> {
     }
     plot_3d(&o.out.join("maze_3d.svg"), &ds, &labels_3d)?;
 
-    let mut sizes = vec![0usize; labels_3d.iter().max().map_or(0, |m| m + 1)];
-    for &l in &labels_3d {
-        sizes[l] += 1;
-    }
+    let sizes = ds
+        .clustering
+        .as_ref()
+        .map(Clustering::sizes)
+        .unwrap_or_default();
     let summary = json!({
         "n_attempts": ds.n_attempts,
         "n_accepted": ds.len(),
@@ -218,17 +225,11 @@ pub fn run(flags: &Flags) -> Result<()> {
     Ok(())
 }
 
-fn space_summary(r: &ClusterReport) -> serde_json::Value {
-    let mut lifetimes: Vec<f64> = r.h1.iter().map(|(b, d)| d - b).collect();
-    lifetimes.sort_by(|a, b| b.total_cmp(a));
-    let mut sizes = vec![0usize; r.num_clusters];
-    for &l in &r.labels {
-        sizes[l] += 1;
-    }
+fn space_summary(c: &Clustering, r: &homology_cluster::ClusterReport) -> serde_json::Value {
     json!({
-        "num_clusters": r.num_clusters,
-        "cluster_sizes": sizes,
-        "h1_lifetimes_top": lifetimes.iter().take(10).collect::<Vec<_>>(),
+        "num_clusters": c.num_clusters,
+        "cluster_sizes": c.sizes(),
+        "h1_lifetimes_top": c.h1_lifetimes.iter().take(10).collect::<Vec<_>>(),
         "separating_distance": r.separating_distance,
         "n_segments": r.n_segments,
         "n_filtration_trajectories": r.n_filtration_trajectories,

@@ -16,12 +16,11 @@ use std::time::Instant;
 
 use anyhow::Result;
 use homology_cluster::{ClusterOptions, cluster_trajectories};
-use memory_of_motion::scenarios::CartpoleScenario;
-use memory_of_motion::{GenerationParams, NoProgress, dataset_file, generate};
+use memory_of_motion::families::CartpoleFamily;
+use memory_of_motion::{GenerationParams, NoProgress, ProblemFamily, dataset_file, generate};
 use serde_json::json;
-use traj_distance::Trajectories;
+use traj_distance::{Preprocess, Trajectories};
 
-use crate::cartpole::{end_tolerance, so2_states};
 use crate::plots::{Line, Panel, class_colour, grid};
 
 /// The authors' figures (Sec. "Scalability" and "Quadrotor", single core of an i7-9850H).
@@ -43,7 +42,7 @@ pub fn run(args: &crate::Flags) -> Result<()> {
         None if full => (5..=47).step_by(6).collect(),
         None => vec![5, 10, 15, 20, 25, 30],
     };
-    let scenario = CartpoleScenario::random_starts();
+    let family = CartpoleFamily::random_starts();
     let cached = crate::workspace_root().join("results/cartpole/random_start.momd");
     let ds = if cached.exists() && !args.flag("regenerate") {
         dataset_file::load(&cached)?
@@ -56,9 +55,9 @@ pub fn run(args: &crate::Flags) -> Result<()> {
             seed: 1,
             threads,
         };
-        generate(&scenario, &p, &NoProgress)?
+        generate(&family, &p, &NoProgress)?
     };
-    let feats = so2_states(&ds);
+    let feats = family.features(&ds.states, ds.knots())?.data;
     let (n_all, knots) = (ds.len(), ds.knots());
     let mut rows = Vec::new();
     for &n in &ns {
@@ -71,12 +70,13 @@ pub fn run(args: &crate::Flags) -> Result<()> {
         let traj = Trajectories::new(&sub, n, knots, 5)?;
         for &t in &ts {
             let opts = ClusterOptions {
-                weights: Some(vec![1.0, 1.0, 1.0, 0.2, 0.2]),
-                resample: Some(t),
-                join_tolerance: Some(end_tolerance(scenario.terminal_cost_max)),
-                n_threads: threads,
+                preprocess: Preprocess::new()
+                    .weights(vec![1.0, 1.0, 1.0, 0.2, 0.2])
+                    .resample(t),
+                join_tolerance: Some(family.end_tolerance()),
                 ..ClusterOptions::default()
-            };
+            }
+            .threads(threads);
             let t0 = Instant::now();
             let r = cluster_trajectories(&traj, &opts)?;
             let wall = t0.elapsed().as_secs_f64();

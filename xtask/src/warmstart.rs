@@ -13,61 +13,23 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 
 use crate::Flags;
-use boxfddp::{BoxFddp, Variant};
-use homology_cluster::{ClusterOptions, cluster_trajectories};
-use memory_of_motion::scenarios::{CartpoleScenario, QuadrotorMazeScenario};
+use memory_of_motion::families::{CartpoleFamily, QuadrotorMazeFamily};
 use memory_of_motion::{
-    Dataset, GenerationParams, Method, NoProgress, Scenario, WarmStartModel, WarmStartParams,
-    dataset_file, generate,
+    Dataset, Evaluation, EvaluationOptions, Family, GenerationParams, Method, NoProgress,
+    ProblemFamily, RunRecord, WarmStartModel, WarmStartParams, cluster, dataset_file, generate,
+    mean_sd, read_labels, test_starts,
 };
-use ocp_core::nalgebra::DVector;
-use ocp_core::{InitialGuess, IterationInfo, Observer, Problem, Solver};
 use plotters::prelude::*;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde_json::json;
-use traj_distance::Trajectories;
-
-/// The guesses compared: the four methods of the paper, and two ways of using more than the gate's choice:
-/// `moe-cost-ranked` evaluates every expert's predicted trajectory on the problem (one cost evaluation each)
-/// and solves from the cheapest; `moe-best-of-3` solves from the gate's three most probable experts (in
-/// parallel in a deployment; here one after the other, time summed) and keeps the best solution.
-const METHODS: [&str; 6] = [
-    "cold",
-    "mlp",
-    "knn",
-    "moe",
-    "moe-cost-ranked",
-    "moe-best-of-3",
-];
-
-/// A quadrotor success in the authors' sense: final cost below 100.
-const SUCCESS_COST: f64 = 100.0;
-
-/// A solve "finds the best mode" when its final cost is within 1 % of the lowest any method reached.
-const BEST_MODE_TOLERANCE: f64 = 1.01;
-
-/// Iteration budgets of the success-within-budget profile.
-const BUDGETS: [usize; 8] = [10, 20, 30, 50, 100, 200, 500, 1000];
 
 /// The benchmarked system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum System {
     Quadrotor,
     Cartpole,
-}
-
-impl System {
-    fn name(self) -> &'static str {
-        match self {
-            Self::Quadrotor => "quadrotor-maze",
-            Self::Cartpole => "paper-cartpole",
-        }
-    }
 }
 
 #[derive(Debug, Clone)]
@@ -78,7 +40,7 @@ struct Options {
     seed: u64,
     threads: usize,
     dataset: PathBuf,
-    labels: PathBuf,
+    labels: Option<PathBuf>,
     out: PathBuf,
 }
 
@@ -114,9 +76,7 @@ impl Options {
             seed: flags.u64_or("seed", 0)?,
             threads: flags.threads()?,
             dataset: flags.path("dataset")?.unwrap_or(dataset),
-            labels: flags
-                .path("labels")?
-                .unwrap_or_else(|| root.join("quadrotor/labels.json")),
+            labels: flags.path("labels")?,
             out: flags.out_dir(out)?,
         };
         if o.tests == 0 || o.threads == 0 || o.train_starts < 2 {
@@ -124,211 +84,63 @@ impl Options {
         }
         Ok(o)
     }
-}
 
-/// Records the cost after every iteration with its wall-clock time since the solve began.
-struct Timed {
-    start: Instant,
-    trace: Vec<(f64, f64)>,
-}
-
-impl Observer for Timed {
-    fn observe(&mut self, info: &IterationInfo) {
-        self.trace
-            .push((self.start.elapsed().as_secs_f64(), info.cost));
-    }
-}
-
-#[derive(Debug, Clone)]
-struct Run {
-    converged: bool,
-    iterations: usize,
-    cost: f64,
-    seconds: f64,
-    success: bool,
-    strict: bool,
-    initial_cost: f64,
-    trace: Vec<(f64, f64)>,
-}
-
-fn solve_from(
-    solver: &mut BoxFddp,
-    problem: &Problem,
-    scenario: &dyn Scenario,
-    xs: Vec<DVector<f64>>,
-    us: Vec<DVector<f64>>,
-) -> Result<Run> {
-    let initial_cost = problem.cost(&xs, &us)?;
-    let guess = InitialGuess::from_states_controls(problem, xs, us, false)?;
-    let mut obs = Timed {
-        start: Instant::now(),
-        trace: Vec::new(),
-    };
-    let s = solver.solve(problem, &guess, &mut obs)?;
-    let seconds = obs.start.elapsed().as_secs_f64();
-    Ok(Run {
-        converged: s.converged,
-        iterations: s.iterations,
-        cost: s.cost,
-        seconds,
-        success: if scenario.system() == System::Quadrotor.name() {
-            s.cost < SUCCESS_COST
-        } else {
-            scenario.accept(problem, &s)
-        },
-        strict: scenario.accept(problem, &s),
-        initial_cost,
-        trace: obs.trace,
-    })
-}
-
-fn run_method(
-    method: &str,
-    model: &WarmStartModel,
-    solver: &mut BoxFddp,
-    problem: &Problem,
-    scenario: &dyn Scenario,
-    x0: &[f64],
-) -> Result<Run> {
-    if method == "moe-best-of-3" {
-        let mut best: Option<Run> = None;
-        let mut total = 0.0;
-        for g in model.predict_ranked(x0, 3)? {
-            let r = solve_from(solver, problem, scenario, g.xs, g.us)?;
-            total += r.seconds;
-            if best.as_ref().is_none_or(|b| r.cost < b.cost) {
-                best = Some(r);
-            }
+    /// The family, as `cargo xtask quadrotor` / `cargo xtask cartpole` generate it.
+    fn family(&self) -> Family {
+        match self.system {
+            System::Quadrotor => Family::new(QuadrotorMazeFamily::default()),
+            System::Cartpole => Family::new(CartpoleFamily::random_starts()),
         }
-        let mut best = best.context("the mixture has no experts")?;
-        // Sequential cost of trying them all: the time a single core needs.
-        best.seconds = total;
-        return Ok(best);
-    }
-    if method == "moe-cost-ranked" {
-        let t = Instant::now();
-        let mut best: Option<(f64, memory_of_motion::RankedGuess)> = None;
-        for g in model.predict_ranked(x0, model.moe.n_clusters())? {
-            let c = problem.cost(&g.xs, &g.us)?;
-            if best.as_ref().is_none_or(|(bc, _)| c < *bc) {
-                best = Some((c, g));
-            }
-        }
-        let (_, g) = best.context("the mixture has no experts")?;
-        let ranking = t.elapsed().as_secs_f64();
-        let mut r = solve_from(solver, problem, scenario, g.xs, g.us)?;
-        r.seconds += ranking;
-        return Ok(r);
-    }
-    let (xs, us) = model.predict(Method::from_name(method)?, x0)?;
-    solve_from(solver, problem, scenario, xs, us)
-}
-
-fn mean_sd(v: &[f64]) -> (f64, f64) {
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64;
-    (m, var.sqrt())
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    if s.is_empty() {
-        f64::NAN
-    } else {
-        s[s.len() / 2]
     }
 }
 
-/// The dataset and its class labels: from `cargo xtask quadrotor`'s results, or made here.
-fn dataset_and_labels(o: &Options) -> Result<(Dataset, Vec<usize>)> {
-    if o.system == System::Cartpole {
-        return cartpole_dataset_and_labels(o);
-    }
-    if o.dataset.exists() && o.labels.exists() {
-        let ds = dataset_file::load(&o.dataset)?;
-        let text = std::fs::read_to_string(&o.labels)
-            .with_context(|| format!("reading {}", o.labels.display()))?;
-        let labels: Vec<usize> = serde_json::from_str(&text)
-            .with_context(|| format!("parsing {}", o.labels.display()))?;
-        if labels.len() != ds.len() {
-            bail!(
-                "{} has {} labels for {} solutions in {}",
-                o.labels.display(),
-                labels.len(),
-                ds.len(),
-                o.dataset.display()
-            );
-        }
-        eprintln!(
-            "using {} ({} solutions) and its labels",
-            o.dataset.display(),
-            ds.len()
-        );
-        return Ok((ds, labels));
-    }
-    eprintln!(
-        "no quadrotor results found: generating {} training solutions...",
-        o.train_starts
-    );
-    let scenario = QuadrotorMazeScenario::default();
-    let params = GenerationParams {
-        n_starts: o.train_starts,
-        solutions_per_start: 1,
-        max_attempts_per_start: 1,
-        max_iter: 1000,
-        seed: o.seed,
-        threads: o.threads,
-    };
-    let ds = generate(&scenario, &params, &NoProgress)?;
-    let t = Trajectories::new(&ds.states, ds.len(), ds.knots(), ds.nx)?;
-    let opts = ClusterOptions {
-        dims: Some(vec![0, 1, 2]),
-        filtration_trajectory_stride: (ds.len() / 50).max(1),
-        filtration_knot_stride: 2,
-        n_threads: o.threads,
-        ..ClusterOptions::default()
-    };
-    let r = cluster_trajectories(&t, &opts)?;
-    eprintln!("{} solutions in {} classes", ds.len(), r.num_clusters);
-    Ok((ds, r.labels))
-}
-
-/// The cart-pole random-start set and its labels from the same clustering as `cargo xtask cartpole`.
-fn cartpole_dataset_and_labels(o: &Options) -> Result<(Dataset, Vec<usize>)> {
-    let scenario = CartpoleScenario::random_starts();
+/// The dataset and its class labels: from `cargo xtask quadrotor` / `cargo xtask cartpole`'s results (the
+/// classes the dataset carries, or `--labels`), or generated and clustered here with the family's defaults.
+fn dataset_and_labels(o: &Options, family: &dyn ProblemFamily) -> Result<(Dataset, Vec<usize>)> {
     let ds = if o.dataset.exists() {
         let ds = dataset_file::load(&o.dataset)?;
-        if ds.system != System::Cartpole.name() {
+        if ds.family != family.name() {
             bail!(
-                "{} holds a `{}` dataset, not a paper-cartpole one",
+                "{} holds a `{}` dataset, not a {} one",
                 o.dataset.display(),
-                ds.system
+                ds.family,
+                family.name()
             );
         }
         eprintln!("using {} ({} solutions)", o.dataset.display(), ds.len());
         ds
     } else {
-        eprintln!("no cart-pole results found: generating 40 starts x 10 solutions...");
-        let params = GenerationParams {
-            n_starts: 40,
-            solutions_per_start: 10,
-            max_attempts_per_start: 100,
-            max_iter: 1000,
-            seed: o.seed.wrapping_add(1),
-            threads: o.threads,
+        let defaults = family.generation_params();
+        let (n_starts, seed) = match o.system {
+            System::Quadrotor => (o.train_starts, o.seed),
+            System::Cartpole => (40, o.seed.wrapping_add(1)),
         };
-        generate(&scenario, &params, &NoProgress)?
+        eprintln!(
+            "no results found at {}: generating {n_starts} starts...",
+            o.dataset.display()
+        );
+        let params = GenerationParams {
+            n_starts,
+            seed,
+            threads: o.threads,
+            ..defaults
+        };
+        generate(family, &params, &NoProgress)?
     };
-    let feats = crate::cartpole::so2_states(&ds);
-    let t = Trajectories::new(&feats, ds.len(), ds.knots(), 5)?;
-    let opts = crate::cartpole::options(ds.len(), 0.2, scenario.terminal_cost_max, o.threads);
-    let r = cluster_trajectories(&t, &opts)?;
-    eprintln!("{} solutions in {} classes", ds.len(), r.num_clusters);
-    Ok((ds, r.labels))
+    if let Some(path) = &o.labels {
+        let labels = read_labels(path)?;
+        memory_of_motion::check_labels(&labels, ds.len())?;
+        eprintln!("labels from {}", path.display());
+        return Ok((ds, labels));
+    }
+    if let Some(labels) = ds.labels() {
+        let labels = labels.to_vec();
+        return Ok((ds, labels));
+    }
+    let c = cluster(&ds, &family.cluster_options(ds.len()).threads(o.threads))?;
+    eprintln!("{} solutions in {} classes", ds.len(), c.num_clusters);
+    let labels = c.labels.clone();
+    Ok((ds.with_clustering(c)?, labels))
 }
 
 struct TrainLog;
@@ -349,22 +161,17 @@ impl moe::TrainObserver for TrainLog {
 /// Bad options, training, solving or I/O failures.
 pub fn run(flags: &Flags) -> Result<()> {
     let o = Options::parse(flags)?;
-    let (ds, labels) = dataset_and_labels(&o)?;
-    let maze = QuadrotorMazeScenario::default();
-    let cartpole = CartpoleScenario::random_starts();
-    let (scenario, cold): (&dyn Scenario, Vec<f64>) = match o.system {
-        System::Quadrotor => (&maze, vec![maze.task.quadrotor.params.hover_thrust(); 4]),
-        System::Cartpole => (&cartpole, vec![0.0]),
-    };
+    let family = o.family();
+    let (ds, labels) = dataset_and_labels(&o, &*family)?;
     eprintln!(
         "training the mixture of experts and the baselines on {} solutions...",
         ds.len()
     );
     let t = Instant::now();
-    let model = WarmStartModel::train(
+    let model = WarmStartModel::train_with_labels(
         &ds,
         &labels,
-        &cold,
+        family.cold_control().as_slice(),
         &WarmStartParams::default().seeded(o.seed),
         &mut TrainLog,
     )?;
@@ -375,141 +182,73 @@ pub fn run(flags: &Flags) -> Result<()> {
         "trained in {training_seconds:.1} s (mixture {moe_params} parameters, MLP {mlp_params})"
     );
 
-    // Test starts from the training box, from a seed stream of their own.
-    let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
-    rng.set_stream(u64::MAX);
-    let starts: Vec<Vec<f64>> = (0..o.tests)
-        .map(|_| scenario.sample_start(&mut rng))
-        .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(o.threads)
-        .build()?;
+    let starts = test_starts(&*family, o.tests, o.seed);
+    let opts = EvaluationOptions {
+        threads: o.threads,
+        ..EvaluationOptions::default()
+    };
     eprintln!(
         "solving {} test problems from {} guesses each...",
         o.tests,
-        METHODS.len()
+        opts.methods.len()
     );
-    let bar = indicatif::ProgressBar::new(o.tests as u64);
-    let t = Instant::now();
-    let results: Vec<Result<Vec<Run>>> = pool.install(|| {
-        starts
-            .par_iter()
-            .map_init(
-                || BoxFddp::with_defaults(Variant::BoxFddp),
-                |solver, x0| {
-                    let problem = scenario.problem(x0)?;
-                    let runs = METHODS
-                        .iter()
-                        .map(|m| run_method(m, &model, solver, &problem, scenario, x0))
-                        .collect::<Result<Vec<_>>>();
-                    bar.inc(1);
-                    runs
-                },
-            )
-            .collect()
-    });
-    bar.finish_and_clear();
-    let runs: Vec<Vec<Run>> = results.into_iter().collect::<Result<_>>()?;
-    let benchmark_seconds = t.elapsed().as_secs_f64();
+    let bar = crate::quadrotor::Bar(indicatif::ProgressBar::new(o.tests as u64));
+    let eval = memory_of_motion::evaluate(&*family, &model, &starts, &opts, &bar)?;
+    bar.0.finish_and_clear();
 
-    // The lowest final cost any method reached from each start: the best known local minimum.
-    let best_known: Vec<f64> = runs
-        .iter()
-        .map(|r| r.iter().map(|m| m.cost).fold(f64::INFINITY, f64::min))
-        .collect();
     let mut methods = serde_json::Map::new();
-    let mut curves = Vec::new();
-    for (j, name) in METHODS.iter().enumerate() {
-        let all: Vec<&Run> = runs.iter().map(|r| &r[j]).collect();
-        let ok: Vec<&Run> = all.iter().copied().filter(|r| r.success).collect();
-        let it: Vec<f64> = ok.iter().map(|r| r.iterations as f64).collect();
-        let secs: Vec<f64> = ok.iter().map(|r| r.seconds).collect();
-        let cost: Vec<f64> = ok.iter().map(|r| r.cost).collect();
-        let init: Vec<f64> = all.iter().map(|r| r.initial_cost).collect();
-        let n = all.len() as f64;
-        methods.insert(
-            (*name).to_string(),
-            json!({
-                "success_rate": ok.len() as f64 / n,
-                "strict_success_rate": all.iter().filter(|r| r.strict).count() as f64 / n,
-                "converged_rate": all.iter().filter(|r| r.converged).count() as f64 / n,
-                "iterations_mean": mean_sd(&it).0, "iterations_sd": mean_sd(&it).1, "iterations_median": median(&it),
-                "seconds_mean": mean_sd(&secs).0, "seconds_sd": mean_sd(&secs).1, "seconds_median": median(&secs),
-                "final_cost_mean": mean_sd(&cost).0, "final_cost_sd": mean_sd(&cost).1, "final_cost_median": median(&cost),
-                "initial_cost_median": median(&init),
-                "best_mode_rate": runs.iter().zip(&best_known)
-                    .filter(|(r, b)| r[j].cost <= BEST_MODE_TOLERANCE * **b).count() as f64 / n,
-                "success_within_budget": BUDGETS.iter().map(|&k| {
-                    let c = all.iter().filter(|r| r.success && r.iterations <= k).count();
-                    json!({"iterations": k, "rate": c as f64 / n})
-                }).collect::<Vec<_>>(),
-            }),
-        );
-        curves.push((
-            *name,
-            all.iter()
-                .map(|r| (r.initial_cost, r.trace.clone()))
-                .collect::<Vec<_>>(),
-        ));
+    for (m, s) in eval.methods.iter().zip(&eval.summaries) {
+        methods.insert(m.to_string(), serde_json::to_value(s)?);
         eprintln!(
-            "  {name:>14}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1}, {:.3} s",
-            100.0 * ok.len() as f64 / n,
-            100.0 * all.iter().filter(|r| r.strict).count() as f64 / n,
-            mean_sd(&it).0,
-            mean_sd(&it).1,
-            mean_sd(&secs).0
+            "  {:>14}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1}, {:.3} s",
+            m.to_string(),
+            100.0 * s.success_rate,
+            100.0 * s.strict_success_rate,
+            s.iterations_mean,
+            s.iterations_sd,
+            s.seconds_mean
         );
     }
-    plot_cost_vs_time(&o.out.join("cost_vs_time.svg"), o.system.name(), &curves)?;
+    plot_cost_vs_time(&o.out.join("cost_vs_time.svg"), family.name(), &eval)?;
     plot_boxes(
         &o.out.join("iterations.svg"),
         "iterations (successful solves)",
-        &runs,
+        &eval,
         |r| r.iterations as f64,
         false,
     )?;
     plot_boxes(
         &o.out.join("final_cost.svg"),
         "final cost (successful solves)",
-        &runs,
+        &eval,
         |r| r.cost,
         true,
     )?;
-    plot_success(&o.out.join("success.svg"), &methods)?;
-    plot_budget(&o.out.join("success_vs_budget.svg"), &runs)?;
+    plot_success(&o.out.join("success.svg"), &eval)?;
+    plot_budget(&o.out.join("success_vs_budget.svg"), &eval)?;
 
     // Starts that no method solves: their best known cost shows whether the threshold or the guesses fail.
-    let unsolved: Vec<usize> = (0..runs.len())
-        .filter(|&i| runs[i].iter().all(|r| !r.success))
-        .collect();
+    let names: Vec<String> = eval.methods.iter().map(Method::to_string).collect();
     let failures_shared = json!({
-        "unsolved_by_every_method": unsolved.len(),
-        "their_best_known_cost": unsolved.iter().map(|&i| best_known[i]).collect::<Vec<_>>(),
-        "failures_per_method": METHODS.iter().enumerate().map(|(j, name)| {
-            let own = runs.iter().filter(|r| !r[j].success).count();
-            ((*name).to_string(), json!(own))
+        "unsolved_by_every_method": eval.unsolved.len(),
+        "their_best_known_cost": eval.unsolved.iter().map(|&i| eval.best_known_cost[i]).collect::<Vec<_>>(),
+        "failures_per_method": names.iter().enumerate().map(|(j, name)| {
+            (name.clone(), json!(eval.runs_of(j).filter(|r| !r.success).count()))
         }).collect::<serde_json::Map<_, _>>(),
     });
     eprintln!(
         "  {} starts are solved by no method (best known costs {:?})",
-        unsolved.len(),
-        unsolved
+        eval.unsolved.len(),
+        eval.unsolved
             .iter()
-            .map(|&i| (best_known[i] * 10.0).round() / 10.0)
+            .map(|&i| (eval.best_known_cost[i] * 10.0).round() / 10.0)
             .collect::<Vec<_>>()
     );
     let per_start = json!({
         "format": "mom-warmstart-runs",
         "version": 1,
-        "methods": METHODS,
-        "starts": starts.iter().zip(&runs).map(|(x0, r)| json!({
-            "x0": x0,
-            "runs": r.iter().map(|m| json!({
-                "success": m.success, "strict": m.strict, "converged": m.converged,
-                "iterations": m.iterations, "cost": m.cost, "seconds": m.seconds,
-                "initial_cost": m.initial_cost,
-            })).collect::<Vec<_>>(),
-        })).collect::<Vec<_>>(),
+        "methods": names,
+        "starts": eval.starts,
     });
     memory_of_motion::dataset_file::write_atomic(
         &o.out.join("runs.json"),
@@ -523,22 +262,19 @@ pub fn run(flags: &Flags) -> Result<()> {
     let summary = json!({
         "format": "mom-warmstart-summary",
         "version": 1,
-        "system": o.system.name(),
+        "system": family.name(),
         "n_train": ds.len(),
         "train_cluster_sizes": sizes,
         "n_tests": o.tests,
         "seed": o.seed,
         "threads": o.threads,
-        "max_iter": 1000,
-        "success_rule": match o.system {
-            System::Quadrotor => "final cost < 100 (strict: also reaches the goal within 0.02 m, no collision, thrust <= 5.1 N)",
-            System::Cartpole => "converged, terminal cost < 0.1 and |u| <= 10 (the dataset's acceptance rule; strict: the same)",
-        },
+        "max_iter": opts.max_iter,
+        "success_rule": format!("{} (strict: {})", eval.success_rule, eval.strict_rule),
         "parameters": {"moe": moe_params, "mlp": mlp_params},
         "training_seconds": training_seconds,
-        "benchmark_seconds": benchmark_seconds,
+        "benchmark_seconds": eval.seconds,
         "methods": methods,
-        "best_mode_rule": format!("final cost <= {BEST_MODE_TOLERANCE} x the lowest final cost of any method from that start"),
+        "best_mode_rule": format!("final cost <= {} x the lowest final cost of any method from that start", opts.best_mode_tolerance),
         "failures": failures_shared,
         "paper": if o.system == System::Cartpole { serde_json::Value::Null } else { json!({
             "success_rate": {"cold": 0.024, "mlp": 0.172, "knn": 0.264, "moe": 0.998},
@@ -566,10 +302,21 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(148, 103, 189),
 ];
 
-type Curves<'a> = [(&'a str, Vec<(f64, Vec<(f64, f64)>)>)];
+/// One method's solves: the guess's cost and the `(seconds, cost)` trace of each.
+type Curve = (String, Vec<(f64, Vec<(f64, f64)>)>);
 
 /// Mean and standard deviation of log10(cost) against wall-clock time, per method.
-fn plot_cost_vs_time(path: &Path, system: &str, curves: &Curves<'_>) -> Result<()> {
+fn plot_cost_vs_time(path: &Path, system: &str, eval: &Evaluation) -> Result<()> {
+    let curves: Vec<Curve> = (0..eval.methods.len())
+        .map(|j| {
+            (
+                eval.methods[j].to_string(),
+                eval.runs_of(j)
+                    .map(|r| (r.initial_cost, r.trace.clone()))
+                    .collect(),
+            )
+        })
+        .collect();
     // Up to the time by which 95 % of the solves have ended.
     let mut ends: Vec<f64> = curves
         .iter()
@@ -630,7 +377,7 @@ fn plot_cost_vs_time(path: &Path, system: &str, curves: &Curves<'_>) -> Result<(
                 stats.iter().map(|&(t, m, _)| (t, m)),
                 color.stroke_width(2),
             ))?
-            .label(*name)
+            .label(name.as_str())
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
@@ -647,14 +394,15 @@ fn plot_cost_vs_time(path: &Path, system: &str, curves: &Curves<'_>) -> Result<(
 fn plot_boxes(
     path: &Path,
     title: &str,
-    runs: &[Vec<Run>],
-    f: impl Fn(&Run) -> f64,
+    eval: &Evaluation,
+    f: impl Fn(&RunRecord) -> f64,
     log: bool,
 ) -> Result<()> {
-    let values: Vec<Vec<f64>> = (0..METHODS.len())
+    let n_methods = eval.methods.len();
+    let label = |x: &f64| method_label(&eval.methods, x);
+    let values: Vec<Vec<f64>> = (0..n_methods)
         .map(|j| {
-            runs.iter()
-                .map(|r| &r[j])
+            eval.runs_of(j)
                 .filter(|r| r.success)
                 .map(|r| if log { f(r).max(1e-6).log10() } else { f(r) })
                 .collect()
@@ -690,11 +438,11 @@ fn plot_boxes(
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(50)
-        .build_cartesian_2d(0.0..METHODS.len() as f64, (lo - pad)..(hi + pad))?;
+        .build_cartesian_2d(0.0..n_methods as f64, (lo - pad)..(hi + pad))?;
     chart
         .configure_mesh()
-        .x_labels(METHODS.len() * 2 + 1)
-        .x_label_formatter(&method_label)
+        .x_labels(n_methods * 2 + 1)
+        .x_label_formatter(&label)
         .draw()?;
     for (j, v) in values.iter().enumerate() {
         if v.is_empty() {
@@ -731,18 +479,20 @@ fn plot_boxes(
 }
 
 /// The method's name under the middle of its column (columns are `[j, j + 1)`), nothing elsewhere.
-fn method_label(x: &f64) -> String {
+fn method_label(methods: &[Method], x: &f64) -> String {
     let i = (*x - 0.5).round();
     if (x - 0.5 - i).abs() < 1e-6 && i >= 0.0 {
-        METHODS
+        methods
             .get(i as usize)
-            .map_or(String::new(), |s| s.to_string())
+            .map_or(String::new(), Method::to_string)
     } else {
         String::new()
     }
 }
 
-fn plot_success(path: &Path, methods: &serde_json::Map<String, serde_json::Value>) -> Result<()> {
+fn plot_success(path: &Path, eval: &Evaluation) -> Result<()> {
+    let n_methods = eval.methods.len();
+    let label = |x: &f64| method_label(&eval.methods, x);
     let root = SVGBackend::new(path, (700, 420)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -750,14 +500,14 @@ fn plot_success(path: &Path, methods: &serde_json::Map<String, serde_json::Value
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(50)
-        .build_cartesian_2d(0.0..METHODS.len() as f64, 0.0..1.0)?;
+        .build_cartesian_2d(0.0..n_methods as f64, 0.0..1.0)?;
     chart
         .configure_mesh()
-        .x_labels(METHODS.len() * 2 + 1)
-        .x_label_formatter(&method_label)
+        .x_labels(n_methods * 2 + 1)
+        .x_label_formatter(&label)
         .draw()?;
-    for (j, name) in METHODS.iter().enumerate() {
-        let rate = methods[*name]["success_rate"].as_f64().unwrap_or(0.0);
+    for (j, s) in eval.summaries.iter().enumerate() {
+        let rate = s.success_rate;
         let color = COLORS[j % COLORS.len()];
         chart.draw_series(std::iter::once(Rectangle::new(
             [(j as f64 + 0.2, 0.0), (j as f64 + 0.8, rate)],
@@ -770,11 +520,12 @@ fn plot_success(path: &Path, methods: &serde_json::Map<String, serde_json::Value
 
 /// Success rate (cost rule, converged or not) within an iteration budget, per method: how the guesses fare
 /// when the solver may run only `k` iterations.
-fn plot_budget(path: &Path, runs: &[Vec<Run>]) -> Result<()> {
-    let n = runs.len().max(1) as f64;
-    let max_k = runs
+fn plot_budget(path: &Path, eval: &Evaluation) -> Result<()> {
+    let n = eval.starts.len().max(1) as f64;
+    let max_k = eval
+        .starts
         .iter()
-        .flatten()
+        .flat_map(|s| &s.runs)
         .map(|r| r.iterations)
         .max()
         .unwrap_or(1)
@@ -792,10 +543,10 @@ fn plot_budget(path: &Path, runs: &[Vec<Run>]) -> Result<()> {
         .x_desc("iteration budget")
         .y_desc("fraction of test starts")
         .draw()?;
-    for (j, name) in METHODS.iter().enumerate() {
-        let mut its: Vec<usize> = runs
-            .iter()
-            .map(|r| &r[j])
+    for (j, m) in eval.methods.iter().enumerate() {
+        let name = m.to_string();
+        let mut its: Vec<usize> = eval
+            .runs_of(j)
             .filter(|r| r.success)
             .map(|r| r.iterations.max(1))
             .collect();
@@ -809,7 +560,7 @@ fn plot_budget(path: &Path, runs: &[Vec<Run>]) -> Result<()> {
         let color = COLORS[j % COLORS.len()];
         chart
             .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
-            .label(*name)
+            .label(name)
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 15, y)], color.stroke_width(2))
             });

@@ -5,6 +5,7 @@
 /// A solve that does not converge is *not* an error: it returns a [`ocp_core::Solution`] with
 /// `converged == false` and the [`ocp_core::StopReason`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum BoxFddpError {
     /// A solver parameter is out of range.
     #[error("invalid solver parameter {name} = {value}: {why}")]

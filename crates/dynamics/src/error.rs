@@ -2,6 +2,7 @@
 
 /// Errors raised when building a system or its problem.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum DynamicsError {
     /// A physical parameter is out of its range.
     #[error("invalid parameter {name} = {value}: {why}")]

@@ -4,13 +4,14 @@ use thiserror::Error;
 
 /// Everything that can go wrong in this crate.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum HomologyClusterError {
     /// From the distance computations (shapes, non-finite input, memory cap, joins, ...).
     #[error(transparent)]
     Distance(#[from] traj_distance::TrajDistanceError),
-    /// From the persistent homology computation (ripser-rs), as its message.
-    #[error("persistent homology failed: {0}")]
-    Persistence(String),
+    /// From the persistent homology computation (ripser-rs).
+    #[error(transparent)]
+    Persistence(#[from] ripser_rs::RipserError),
     /// An option has an invalid value.
     #[error("invalid option `{name}`: {reason}")]
     InvalidOption {

@@ -22,10 +22,11 @@
 //! end; `None` when no bar is accepted or the interval is empty. In the paper's toy example this is the "> 0.3" read off the diagram: above where the short-lived
 //! groups disappear, below where the long-lived ones die.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Parameters of the half-life rule.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct HalfLifeOptions {
     /// Stop when a lifetime is below this fraction of the previous accepted one. Paper: 0.8.
     pub cutoff_ratio: f64,

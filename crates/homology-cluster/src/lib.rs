@@ -7,7 +7,8 @@
 //!   the dense matrix, cut into `k` clusters, labels by first appearance);
 //! - [`filtration_subset`]: every `s`-th trajectory and `k`-th knot for the persistent homology;
 //! - [`cluster_trajectories`]: the pipeline (trajectories + [`ClusterOptions`] → serialisable [`ClusterReport`]);
-//! - plots ([`plot_persistence_diagram`], [`plot_barcode`], [`plot_trajectories`]) as SVG or PNG.
+//! - plots ([`plot_persistence_diagram`], [`plot_barcode`], [`plot_trajectories`]) as SVG or PNG, with the
+//!   `plots` feature (on by default; `default-features = false` leaves plotters out).
 //!
 //! Distances come from `traj-distance`, persistence from `ripser-rs` (through its documented API only).
 //!
@@ -25,6 +26,7 @@ mod error;
 mod filtration;
 mod half_life;
 mod pipeline;
+#[cfg(feature = "plots")]
 mod plots;
 mod single_linkage;
 
@@ -35,5 +37,6 @@ pub use pipeline::{
     ClusterOptions, ClusterReport, MemoryEstimate, Step, Timings, cluster_trajectories,
     cluster_trajectories_observed, memory_estimate,
 };
+#[cfg(feature = "plots")]
 pub use plots::{plot_barcode, plot_persistence_diagram, plot_trajectories, register_plot_font};
 pub use single_linkage::{MstEdge, SingleLinkage, single_linkage};

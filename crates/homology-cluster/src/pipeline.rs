@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use traj_distance::{
     DistanceOptions, JoinMode, Polylines, Preprocess, Trajectories, count_joined_pairs,
     pairwise_trajectory_distances, segment_distance_matrix,
@@ -15,43 +15,48 @@ use crate::half_life::{HalfLifeOptions, HalfLifeResult, half_life};
 use crate::single_linkage::single_linkage;
 
 /// Options of [`cluster_trajectories`]. Defaults follow the paper.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// The preprocessing and the distance options are `traj-distance`'s own ([`Preprocess`],
+/// [`DistanceOptions`]); this type adds what the clustering itself decides: the filtration subset, the
+/// half-life rule, the persistent homology's settings, and an absolute join tolerance. It serialises
+/// (JSON, bincode), so a result can record the options that produced it.
+///
+/// ```
+/// use homology_cluster::ClusterOptions;
+/// use traj_distance::Preprocess;
+/// let opts = ClusterOptions {
+///     preprocess: Preprocess::new().dims(vec![0, 1, 2]),
+///     filtration_knot_stride: 2,
+///     ..ClusterOptions::default()
+/// }
+/// .threads(2);
+/// let json = serde_json::to_string(&opts).unwrap();
+/// assert_eq!(serde_json::from_str::<ClusterOptions>(&json).unwrap(), opts);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ClusterOptions {
-    /// Dimensions to use, in order (default: all).
-    pub dims: Option<Vec<usize>>,
-    /// One weight (scale) per used dimension (default: 1).
-    pub weights: Option<Vec<f64>>,
-    /// Resample every trajectory to this many knots first (natural cubic spline; default: no).
-    pub resample: Option<usize>,
-    /// Keep every `knot_stride`-th knot (and the last) for everything (default 1).
-    pub knot_stride: usize,
-    /// Douglas–Peucker tolerance for piecewise-linear simplification (default: none).
-    pub simplify: Option<f64>,
+    /// Dimension selection, weights, resampling, knot stride and simplification, applied to every trajectory
+    /// (default: none).
+    pub preprocess: Preprocess,
+    /// Joins of shared starts and ends, threads of the local pools (results do not depend on them) and the
+    /// memory cap for each distance matrix (defaults: `Auto` joins within 1e-9 of the bounding-box diagonal,
+    /// 1 thread, 4 GiB).
+    pub distance: DistanceOptions,
+    /// Absolute join tolerance, in the preprocessed (selected and weighted) space: two start (end) points are
+    /// shared when they are at most this far apart. Overrides `distance.join_rel_tolerance`; use it when ends
+    /// are only approximately equal (e.g. solutions accepted at a terminal-cost threshold). Default `None`.
+    pub join_tolerance: Option<f64>,
     /// Persistent homology on every `s`-th trajectory only (default 1: all).
     pub filtration_trajectory_stride: usize,
-    /// ... and on every `k`-th knot of those (after `knot_stride`; default 1).
+    /// ... and on every `k`-th knot of those (after the preprocessing's knot stride; default 1).
     pub filtration_knot_stride: usize,
     /// Half-life rule parameters (paper: 0.8 and 0.1).
     pub half_life: HalfLifeOptions,
-    /// Join first segments of trajectories sharing their start (default `Auto`).
-    pub join_starts: JoinMode,
-    /// Join last segments of trajectories sharing their end (default `Auto`).
-    pub join_ends: JoinMode,
-    /// Join tolerance relative to the data's bounding-box diagonal (default 1e-9). Ignored when
-    /// `join_tolerance` is set.
-    pub join_rel_tolerance: f64,
-    /// Absolute join tolerance, in the preprocessed (selected and weighted) space: two start (end) points are
-    /// shared when they are at most this far apart. Overrides `join_rel_tolerance`; use it when ends are only
-    /// approximately equal (e.g. solutions accepted at a terminal-cost threshold). Default `None`.
-    pub join_tolerance: Option<f64>,
-    /// Threads of the local pools (default 1). Results do not depend on it.
-    pub n_threads: usize,
     /// Highest homology dimension (default 1; H1 is what the rule uses).
     pub max_dim: usize,
     /// Filtration threshold (default: Ripser's enclosing radius).
     pub threshold: Option<f64>,
-    /// Memory cap for each distance matrix in bytes (default 4 GiB).
-    pub max_matrix_bytes: u64,
     /// Cap on the persistent homology's peak memory in bytes, counting the segment matrix that the pipeline
     /// holds meanwhile (the engine gets the rest; default: ripser-rs's own cap, 16 GiB, for the engine alone).
     pub persistence_memory_cap_bytes: Option<u64>,
@@ -63,25 +68,74 @@ pub struct ClusterOptions {
 impl Default for ClusterOptions {
     fn default() -> Self {
         Self {
-            dims: None,
-            weights: None,
-            resample: None,
-            knot_stride: 1,
-            simplify: None,
+            preprocess: Preprocess::new(),
+            distance: DistanceOptions::default(),
+            join_tolerance: None,
             filtration_trajectory_stride: 1,
             filtration_knot_stride: 1,
             half_life: HalfLifeOptions::default(),
-            join_starts: JoinMode::Auto,
-            join_ends: JoinMode::Auto,
-            join_rel_tolerance: traj_distance::DEFAULT_JOIN_REL_TOLERANCE,
-            join_tolerance: None,
-            n_threads: 1,
             max_dim: 1,
             threshold: None,
-            max_matrix_bytes: traj_distance::DEFAULT_MAX_BYTES,
             persistence_memory_cap_bytes: None,
             collapse: true,
         }
+    }
+}
+
+impl ClusterOptions {
+    /// The same options with `n` threads in the local pools (results do not depend on it).
+    pub fn threads(mut self, n: usize) -> Self {
+        self.distance.n_threads = n;
+        self
+    }
+
+    /// Threads of the local pools.
+    pub fn n_threads(&self) -> usize {
+        self.distance.n_threads
+    }
+
+    /// Checks the options that do not depend on the data (the preprocessing's are checked when it runs).
+    ///
+    /// # Errors
+    /// [`HomologyClusterError::InvalidOption`] naming the option.
+    pub fn check(&self) -> Result<(), HomologyClusterError> {
+        let bad = |name: &'static str, reason: String| {
+            Err(HomologyClusterError::InvalidOption { name, reason })
+        };
+        if self.max_dim < 1 {
+            return bad(
+                "max_dim",
+                "must be >= 1 (the half-life rule uses H1)".into(),
+            );
+        }
+        if let Some(tol) = self.join_tolerance
+            && !(tol.is_finite() && tol >= 0.0)
+        {
+            return bad("join_tolerance", format!("{tol}; must be finite and >= 0"));
+        }
+        if self.distance.n_threads == 0 {
+            return bad("n_threads", "must be >= 1".into());
+        }
+        for (name, v) in [
+            ("cutoff_ratio", self.half_life.cutoff_ratio),
+            ("min_lifetime", self.half_life.min_lifetime),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, format!("{v}; must be finite and >= 0"));
+            }
+        }
+        if self.filtration_trajectory_stride == 0 {
+            return bad("filtration_trajectory_stride", "must be >= 1".into());
+        }
+        if self.filtration_knot_stride == 0 {
+            return bad("filtration_knot_stride", "must be >= 1".into());
+        }
+        if let Some(th) = self.threshold
+            && !(th.is_finite() && th >= 0.0)
+        {
+            return bad("threshold", format!("{th}; must be finite and >= 0"));
+        }
+        Ok(())
     }
 }
 
@@ -219,36 +273,11 @@ pub fn cluster_trajectories_observed(
     let start = Instant::now();
     let mut timings = Timings::default();
     let mut warnings = Vec::new();
-    if opts.max_dim < 1 {
-        return Err(HomologyClusterError::InvalidOption {
-            name: "max_dim",
-            reason: "must be >= 1 (the half-life rule uses H1)".into(),
-        });
-    }
-    if let Some(tol) = opts.join_tolerance
-        && !(tol.is_finite() && tol >= 0.0)
-    {
-        return Err(HomologyClusterError::InvalidOption {
-            name: "join_tolerance",
-            reason: format!("{tol}; must be finite and >= 0"),
-        });
-    }
+    opts.check()?;
     on_step(Step::Preprocess);
 
     // Preprocessing.
-    let mut pre = Preprocess::new().knot_stride(opts.knot_stride);
-    if let Some(d) = &opts.dims {
-        pre = pre.dims(d.clone());
-    }
-    if let Some(w) = &opts.weights {
-        pre = pre.weights(w.clone());
-    }
-    if let Some(r) = opts.resample {
-        pre = pre.resample(r);
-    }
-    if let Some(tol) = opts.simplify {
-        pre = pre.simplify(tol);
-    }
+    let pre = &opts.preprocess;
     let all: Polylines = pre.apply(t)?;
     let subset = filtration_subset(
         &all,
@@ -259,17 +288,15 @@ pub fn cluster_trajectories_observed(
     let rel_for = |p: &Polylines| match opts.join_tolerance {
         Some(abs) if p.scale() > 0.0 => abs / p.scale(),
         Some(_) => 0.0,
-        None => opts.join_rel_tolerance,
+        None => opts.distance.join_rel_tolerance,
     };
     let dist_opts_for = |p: &Polylines| DistanceOptions {
-        join_starts: opts.join_starts,
-        join_ends: opts.join_ends,
         join_rel_tolerance: rel_for(p),
-        n_threads: opts.n_threads,
-        max_bytes: opts.max_matrix_bytes,
+        ..opts.distance
     };
-    let joins = count_joined_pairs(&subset, opts.join_starts, opts.join_ends, rel_for(&subset))?;
-    if opts.join_starts == JoinMode::Auto
+    let (join_starts, join_ends) = (opts.distance.join_starts, opts.distance.join_ends);
+    let joins = count_joined_pairs(&subset, join_starts, join_ends, rel_for(&subset))?;
+    if join_starts == JoinMode::Auto
         && joins.start_pairs > 0
         && joins.start_pairs < joins.total_pairs
     {
@@ -278,10 +305,7 @@ pub fn cluster_trajectories_observed(
             joins.start_pairs, joins.total_pairs
         ));
     }
-    if opts.join_ends == JoinMode::Auto
-        && joins.end_pairs > 0
-        && joins.end_pairs < joins.total_pairs
-    {
+    if join_ends == JoinMode::Auto && joins.end_pairs > 0 && joins.end_pairs < joins.total_pairs {
         warnings.push(format!(
             "ends joined for only {} of {} trajectory pairs (some end points differ)",
             joins.end_pairs, joins.total_pairs
@@ -304,7 +328,7 @@ pub fn cluster_trajectories_observed(
     });
     let mut rips = ripser_rs::RipsOptions::new()
         .max_dim(opts.max_dim)
-        .threads(opts.n_threads)
+        .threads(opts.distance.n_threads)
         .collapse(opts.collapse);
     if let Some(cap) = opts.persistence_memory_cap_bytes {
         let held = std::mem::size_of_val(seg.as_slice()) as u64;
@@ -313,8 +337,7 @@ pub fn cluster_trajectories_observed(
     if let Some(th) = opts.threshold {
         rips = rips.threshold(th);
     }
-    let bars = ripser_rs::rips_lower_f32(seg.n(), seg.as_slice(), &rips)
-        .map_err(|e| HomologyClusterError::Persistence(e.to_string()))?;
+    let bars = ripser_rs::rips_lower_f32(seg.n(), seg.as_slice(), &rips)?;
     let to_pairs = |dim: usize| -> Vec<(f64, f64)> {
         bars.intervals(dim)
             .iter()
@@ -408,8 +431,8 @@ pub fn memory_estimate(
         let k = k.max(1) as u64;
         if t < 2 { t } else { (t - 1).div_ceil(k) + 1 }
     };
-    let t = opts.resample.unwrap_or(n_knots) as u64;
-    let t = strided(t, opts.knot_stride);
+    let t = opts.preprocess.resample_knots().unwrap_or(n_knots) as u64;
+    let t = strided(t, opts.preprocess.stride());
     let tf = strided(t, opts.filtration_knot_stride);
     let n = n_trajectories as u64;
     let nf = n.div_ceil(opts.filtration_trajectory_stride.max(1) as u64);
@@ -417,7 +440,10 @@ pub fn memory_estimate(
     let condensed = |k: u64| k.saturating_mul(k.saturating_sub(1)) / 2;
     let segment_matrix_bytes = condensed(n_segments).saturating_mul(4);
     let pairwise_bytes = condensed(n).saturating_mul(8);
-    let m = opts.dims.as_ref().map_or(n_dims, Vec::len) as u64;
+    let m = opts
+        .preprocess
+        .selected_dims()
+        .map_or(n_dims, <[usize]>::len) as u64;
     let trajectories_bytes = n
         .saturating_mul(t)
         .saturating_add(nf.saturating_mul(tf))

@@ -115,14 +115,7 @@ fn disk_above_or_below_shared_start_and_goal() {
     assert!(l[0] > 0.3 && l[1] < 0.1, "{l:?}");
     assert!(r.separating_distance.is_some());
     // Thread count changes nothing.
-    let r2 = cluster_trajectories(
-        &traj,
-        &ClusterOptions {
-            n_threads: 2,
-            ..ClusterOptions::default()
-        },
-    )
-    .unwrap();
+    let r2 = cluster_trajectories(&traj, &ClusterOptions::default().threads(2)).unwrap();
     assert_eq!(r2.labels, r.labels);
     assert_eq!(r2.h1, r.h1);
 }
@@ -138,10 +131,8 @@ fn disk_with_distinct_starts_is_not_start_joined() {
     assert_eq!(r.joined_end_pairs, n * (n - 1) / 2);
     assert_recovered(&r, &classes, 2);
     // Forcing the join of distinct starts is refused.
-    let forced = ClusterOptions {
-        join_starts: JoinMode::Yes,
-        ..ClusterOptions::default()
-    };
+    let mut forced = ClusterOptions::default();
+    forced.distance.join_starts = JoinMode::Yes;
     assert!(cluster_trajectories(&traj, &forced).is_err());
 }
 
@@ -166,9 +157,9 @@ fn filtration_on_a_subsample_labels_everything() {
     let opts = ClusterOptions {
         filtration_trajectory_stride: 3,
         filtration_knot_stride: 2,
-        n_threads: 2,
         ..ClusterOptions::default()
-    };
+    }
+    .threads(2);
     let r = cluster_trajectories(&traj, &opts).unwrap();
     assert_eq!(r.n_filtration_trajectories, 10);
     assert_eq!(r.n_segments, 10 * 6);
@@ -208,10 +199,8 @@ fn absolute_join_tolerance_joins_approximately_shared_starts() {
     let r = cluster_trajectories(&traj, &opts).unwrap();
     assert_eq!(r.joined_start_pairs, n * (n - 1) / 2);
     assert_recovered(&r, &classes, 2);
-    let forced = ClusterOptions {
-        join_starts: JoinMode::Yes,
-        ..opts.clone()
-    };
+    let mut forced = opts.clone();
+    forced.distance.join_starts = JoinMode::Yes;
     assert!(cluster_trajectories(&traj, &forced).is_ok());
     // A tolerance below the largest start gap joins only some pairs and says so.
     let partial = ClusterOptions {

@@ -11,8 +11,8 @@
 
 use anyhow::{Context, Result, bail};
 use boxfddp::{BoxFddp, Variant};
-use memory_of_motion::scenarios::QuadrotorMazeScenario;
-use memory_of_motion::{Method, Scenario, WarmStartModel};
+use memory_of_motion::families::QuadrotorMazeFamily;
+use memory_of_motion::{Method, ProblemFamily, WarmStartModel};
 use ocp_core::{InitialGuess, IterationInfo, Observer, Solver};
 
 struct Printer;
@@ -38,7 +38,7 @@ fn main() -> Result<()> {
         .map(|v| v.trim().parse::<f64>())
         .collect::<Result<_, _>>()
         .context("X0: comma-separated numbers")?;
-    let method = Method::from_name(args.get(2).map_or("moe", String::as_str))?;
+    let method: Method = args.get(2).map_or("moe", String::as_str).parse()?;
     let variant = match args.get(3).map_or("box-fddp", String::as_str) {
         "box-fddp" => Variant::BoxFddp,
         "fddp" => Variant::Fddp,
@@ -46,7 +46,7 @@ fn main() -> Result<()> {
         v => bail!("unknown variant {v} (box-fddp, fddp, box-ddp)"),
     };
     let model = WarmStartModel::load(std::path::Path::new(model), Some("quadrotor-maze"))?;
-    let problem = QuadrotorMazeScenario::default().problem(&x0)?;
+    let problem = QuadrotorMazeFamily::default().problem(&x0)?;
     let (xs, us) = model.predict(method, &x0)?;
     println!("guess cost {:.4}", problem.cost(&xs, &us)?);
     let guess = InitialGuess::from_states_controls(&problem, xs, us, false)?;

@@ -1,5 +1,5 @@
 //! Inputs of `mom cluster`: an `N x T x M` float64 `.npy` array or a dataset file, validated and read as
-//! state trajectories (optionally in SO(2) form for the cart-pole).
+//! trajectories (a dataset's in its family's feature space, e.g. SO(2) form for the cart-pole, or as states).
 //!
 //! Reading is two-phase so that a caller can refuse a too-large input from its shape alone:
 //! [`ClusterSource::open`] reads only the `.npy` header (a dataset file is decoded whole, its size is already
@@ -9,20 +9,7 @@
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
-use crate::{Dataset, MomError, ProblemKind, dataset_file};
-
-/// Whether to map cart-pole states `[x, th, xd, thd]` to `[x, cos th, sin th, xd, thd]`
-/// ([`dynamics::so2_features`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum So2Mode {
-    /// Yes for `paper-cartpole` datasets, no otherwise.
-    #[default]
-    Auto,
-    /// Always (an error unless the input is a `paper-cartpole` dataset).
-    Yes,
-    /// Never.
-    No,
-}
+use crate::{Dataset, Family, FeatureSpace, MomError, Registry, dataset_file, features_of};
 
 /// What the trajectories were read from.
 enum Origin {
@@ -31,7 +18,8 @@ enum Origin {
     },
     Dataset {
         dataset: Box<Dataset>,
-        so2: bool,
+        family: Family,
+        features: Box<crate::Features>,
     },
 }
 
@@ -57,7 +45,7 @@ impl std::fmt::Debug for ClusterSource {
 }
 
 /// Validated trajectories: `n_trajectories x n_knots x n_dims` float64, C order, all finite.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ClusterInput {
     /// The values, `data[(i * n_knots + k) * n_dims + d]`.
     pub data: Vec<f64>,
@@ -69,8 +57,8 @@ pub struct ClusterInput {
     pub n_dims: usize,
     /// A phrase saying what the values are (e.g. "paper-cartpole states in SO(2) form").
     pub description: String,
-    /// The dataset, when the input was a dataset file.
-    pub dataset: Option<Dataset>,
+    /// The dataset and its family, when the input was a dataset file.
+    pub dataset: Option<(Dataset, Family)>,
 }
 
 const NPY_MAGIC: &[u8] = b"\x93NUMPY";
@@ -83,13 +71,14 @@ fn bad(path: &Path, message: impl Into<String>) -> MomError {
 }
 
 impl ClusterSource {
-    /// Opens `path`: a `.npy` file (recognised by its magic bytes) or a dataset file.
+    /// Opens `path`: a `.npy` file (recognised by its magic bytes) or a dataset file, whose trajectories are
+    /// taken in `space` (a `.npy` array is taken as it is).
     ///
     /// # Errors
     /// [`MomError::Io`]; [`MomError::BadFile`] for a shape that is not 3-D, fewer than 2 trajectories or
     /// knots, no dimension, a dtype other than float64, Fortran order, or a bad dataset file;
-    /// [`MomError::InvalidInput`] for `So2Mode::Yes` on anything but a `paper-cartpole` dataset.
-    pub fn open(path: &Path, so2: So2Mode) -> Result<Self, MomError> {
+    /// [`MomError::UnknownFamily`] for a dataset of a family the registry does not know.
+    pub fn open(path: &Path, space: FeatureSpace) -> Result<Self, MomError> {
         let io = |source| MomError::Io {
             path: path.to_path_buf(),
             source,
@@ -104,11 +93,6 @@ impl ClusterSource {
             }
         }
         if head == NPY_MAGIC {
-            if so2 == So2Mode::Yes {
-                return Err(MomError::InvalidInput(
-                    "--so2 needs a paper-cartpole dataset file, not a .npy array".into(),
-                ));
-            }
             let f = std::fs::File::open(path).map_err(io)?;
             let npy = npyz::NpyFile::new(BufReader::new(f))
                 .map_err(|e| bad(path, format!("not a readable .npy file: {e}")))?;
@@ -143,33 +127,32 @@ impl ClusterSource {
             });
         }
         let dataset = dataset_file::load(path)?;
-        let is_cartpole = dataset.system == ProblemKind::PaperCartpole.name();
-        let so2 = match so2 {
-            So2Mode::Auto => is_cartpole,
-            So2Mode::No => false,
-            So2Mode::Yes if is_cartpole => true,
-            So2Mode::Yes => {
-                return Err(MomError::InvalidInput(format!(
-                    "--so2 applies to paper-cartpole datasets; {} holds `{}`",
-                    path.display(),
-                    dataset.system
-                )));
-            }
-        };
-        let shape = (
-            dataset.len(),
-            dataset.knots(),
-            if so2 { 5 } else { dataset.nx },
-        );
+        let family = Registry::builtin().family_of(&dataset)?;
+        let features = features_of(&*family, &dataset, space)?;
+        let shape = (dataset.len(), dataset.knots(), features.n_dims);
         check_shape(path, shape)?;
         Ok(Self {
             path: path.to_path_buf(),
             shape,
             origin: Origin::Dataset {
                 dataset: Box::new(dataset),
-                so2,
+                family,
+                features: Box::new(features),
             },
         })
+    }
+
+    /// Whether the input is a dataset file (not a `.npy` array).
+    pub fn is_dataset(&self) -> bool {
+        matches!(self.origin, Origin::Dataset { .. })
+    }
+
+    /// The dataset's family, for a dataset file.
+    pub fn family(&self) -> Option<&Family> {
+        match &self.origin {
+            Origin::Dataset { family, .. } => Some(family),
+            Origin::Npy { .. } => None,
+        }
     }
 
     /// `(N, T, M)` of the trajectories that [`ClusterSource::load`] will return.
@@ -191,26 +174,15 @@ impl ClusterSource {
                     .map_err(|e| bad(&path, format!("cannot read the array: {e}")))?;
                 (data, format!("{n} x {t} x {m} array"), None)
             }
-            Origin::Dataset { dataset, so2 } => {
-                let data = if so2 {
-                    let mut out = Vec::with_capacity(n * t * 5);
-                    for x in dataset.states.chunks_exact(4) {
-                        out.extend(dynamics::so2_features(&[x[0], x[1], x[2], x[3]]));
-                    }
-                    out
-                } else {
-                    dataset.states.clone()
-                };
-                let what = if so2 {
-                    format!(
-                        "{} states in SO(2) form [x, cos th, sin th, xd, thd]",
-                        dataset.system
-                    )
-                } else {
-                    format!("{} states", dataset.system)
-                };
-                (data, what, Some(*dataset))
-            }
+            Origin::Dataset {
+                dataset,
+                family,
+                features,
+            } => (
+                features.data,
+                features.description,
+                Some((*dataset, family)),
+            ),
         };
         if data.len() != n * t * m {
             return Err(bad(
@@ -279,13 +251,13 @@ mod tests {
     fn npy_roundtrip_and_nan_is_named() {
         let data: Vec<f64> = (0..2 * 3 * 2).map(f64::from).collect();
         let p = write("ok.npy", &data, &[2, 3, 2]);
-        let src = ClusterSource::open(&p, So2Mode::Auto).unwrap();
+        let src = ClusterSource::open(&p, FeatureSpace::Family).unwrap();
         assert_eq!(src.shape(), (2, 3, 2));
         assert_eq!(src.load().unwrap().data, data);
         let mut bad_data = data.clone();
         bad_data[(3 + 2) * 2 + 1] = f64::INFINITY; // trajectory 1, knot 2, dim 1
         let p = write("inf.npy", &bad_data, &[2, 3, 2]);
-        let e = ClusterSource::open(&p, So2Mode::Auto)
+        let e = ClusterSource::open(&p, FeatureSpace::Family)
             .unwrap()
             .load()
             .unwrap_err()
@@ -297,19 +269,23 @@ mod tests {
     fn shapes_are_checked() {
         let p = write("2d.npy", &[0.0; 6], &[2, 3]);
         assert!(
-            ClusterSource::open(&p, So2Mode::Auto)
+            ClusterSource::open(&p, FeatureSpace::Family)
                 .unwrap_err()
                 .to_string()
                 .contains("3-D")
         );
         let p = write("one.npy", &[0.0; 6], &[1, 3, 2]);
         assert!(
-            ClusterSource::open(&p, So2Mode::Auto)
+            ClusterSource::open(&p, FeatureSpace::Family)
                 .unwrap_err()
                 .to_string()
                 .contains("at least 2")
         );
         let p = write("so2.npy", &[0.0; 12], &[2, 3, 2]);
-        assert!(ClusterSource::open(&p, So2Mode::Yes).is_err());
+        assert!(
+            !ClusterSource::open(&p, FeatureSpace::Family)
+                .unwrap()
+                .is_dataset()
+        );
     }
 }

@@ -1,18 +1,22 @@
-//! A memory of motion: accepted solutions of one problem family, with what produced them.
+//! A memory of motion: accepted solutions of one problem family, with what produced them and, once
+//! clustered, their topological classes.
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::MomError;
+use crate::{Clustering, MomError};
 
-/// Solutions of one problem family: start states, state and control trajectories, and how they were made.
+/// Solutions of one problem family: start states, state and control trajectories, how they were made and,
+/// once clustered ([`Dataset::with_clustering`]), the class of every solution with the options that found it.
 ///
 /// Arrays are flat and C-ordered: `states` is `n x (horizon + 1) x nx`, `controls` is `n x horizon x nu`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Dataset {
-    /// The problem family (`"paper-cartpole"`, `"quadrotor-maze"`, ...).
-    pub system: String,
+    /// The problem family's registry name (`"paper-cartpole"`, `"quadrotor-maze"`, ...).
+    pub family: String,
+    /// The family's settings as JSON ([`crate::ProblemFamily::settings`]; empty: the defaults).
+    pub family_settings: String,
     /// Free-form description of the generation settings.
     pub description: String,
     /// The seed that produced it.
@@ -39,6 +43,8 @@ pub struct Dataset {
     pub n_starts: usize,
     /// Solves attempted.
     pub n_attempts: usize,
+    /// The clustering of the solutions, once clustered.
+    pub clustering: Option<Clustering>,
 }
 
 impl Dataset {
@@ -69,6 +75,22 @@ impl Dataset {
         &self.controls[i * len..(i + 1) * len]
     }
 
+    /// The class labels, once clustered.
+    pub fn labels(&self) -> Option<&[usize]> {
+        self.clustering.as_ref().map(|c| c.labels.as_slice())
+    }
+
+    /// The same dataset carrying `clustering`.
+    ///
+    /// # Errors
+    /// [`MomError::LabelCount`] when the clustering has not one label per solution;
+    /// [`MomError::BadLabels`] when its labels do not cover `0..num_clusters`.
+    pub fn with_clustering(mut self, clustering: Clustering) -> Result<Self, MomError> {
+        clustering.check(self.len())?;
+        self.clustering = Some(clustering);
+        Ok(self)
+    }
+
     /// Accepted fraction of the attempted solves.
     pub fn acceptance_rate(&self) -> f64 {
         if self.n_attempts == 0 {
@@ -81,22 +103,36 @@ impl Dataset {
     /// Checks that the array lengths agree with the dimensions.
     ///
     /// # Errors
-    /// [`MomError::InvalidInput`] naming the inconsistent array.
+    /// [`MomError::ShapeMismatch`] naming the inconsistent array; the errors of [`Dataset::with_clustering`].
     pub fn check(&self) -> Result<(), MomError> {
         let n = self.len();
         let checks = [
-            ("x0s", self.x0s.len(), n * self.nx),
-            ("states", self.states.len(), n * self.knots() * self.nx),
-            ("controls", self.controls.len(), n * self.horizon * self.nu),
+            ("x0s", self.x0s.len(), n.saturating_mul(self.nx)),
+            (
+                "states",
+                self.states.len(),
+                n.saturating_mul(self.horizon.saturating_add(1))
+                    .saturating_mul(self.nx),
+            ),
+            (
+                "controls",
+                self.controls.len(),
+                n.saturating_mul(self.horizon).saturating_mul(self.nu),
+            ),
             ("iterations", self.iterations.len(), n),
             ("start_index", self.start_index.len(), n),
         ];
         for (what, got, want) in checks {
             if got != want {
-                return Err(MomError::InvalidInput(format!(
-                    "{what} has {got} values, expected {want}"
-                )));
+                return Err(MomError::ShapeMismatch {
+                    what,
+                    expected: want,
+                    got,
+                });
             }
+        }
+        if let Some(c) = &self.clustering {
+            c.check(n)?;
         }
         Ok(())
     }

@@ -8,15 +8,67 @@
 //!
 //! Reading refuses, with a message saying which: files that are not datasets (no magic), another format
 //! version, truncated files, corrupt payloads (checksum mismatch) and payloads that do not decode.
+//!
+//! Versions: 2 (written) records the family's settings and the clustering; 1 (read) has neither, and reads
+//! as a dataset of the family's default settings, not clustered.
 
 use std::io::Write;
 use std::path::Path;
 
+use serde::Deserialize;
+
 use crate::{Dataset, MomError};
 
 const MAGIC: &[u8; 8] = b"MOMDATA\0";
-/// The format version this build writes and reads.
-pub const DATASET_FORMAT_VERSION: u32 = 1;
+/// The format version this build writes (it also reads version 1).
+pub const DATASET_FORMAT_VERSION: u32 = 2;
+
+/// The payload of version 1: a dataset without family settings and clustering.
+#[derive(Deserialize)]
+struct DatasetV1 {
+    system: String,
+    description: String,
+    seed: u64,
+    nx: usize,
+    nu: usize,
+    horizon: usize,
+    x0s: Vec<f64>,
+    states: Vec<f64>,
+    controls: Vec<f64>,
+    costs: Vec<f64>,
+    iterations: Vec<u32>,
+    start_index: Vec<u32>,
+    n_starts: usize,
+    n_attempts: usize,
+}
+
+impl From<DatasetV1> for Dataset {
+    fn from(d: DatasetV1) -> Self {
+        Self {
+            family: d.system,
+            family_settings: String::new(),
+            description: d.description,
+            seed: d.seed,
+            nx: d.nx,
+            nu: d.nu,
+            horizon: d.horizon,
+            x0s: d.x0s,
+            states: d.states,
+            controls: d.controls,
+            costs: d.costs,
+            iterations: d.iterations,
+            start_index: d.start_index,
+            n_starts: d.n_starts,
+            n_attempts: d.n_attempts,
+            clustering: None,
+        }
+    }
+}
+
+fn decode_payload<T: serde::de::DeserializeOwned>(payload: &[u8]) -> Result<(T, usize), String> {
+    bincode::serde::decode_from_slice(payload, bincode::config::standard())
+        .map_err(|e| format!("corrupt payload: {e}"))
+}
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
@@ -31,10 +83,15 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// Encodes a dataset into the file format.
 ///
 /// # Errors
-/// [`MomError::InvalidInput`] if encoding fails.
+/// [`MomError::BadFile`] if encoding fails.
 pub fn encode(dataset: &Dataset) -> Result<Vec<u8>, MomError> {
-    let payload = bincode::serde::encode_to_vec(dataset, bincode::config::standard())
-        .map_err(|e| MomError::InvalidInput(format!("cannot encode the dataset: {e}")))?;
+    let payload =
+        bincode::serde::encode_to_vec(dataset, bincode::config::standard()).map_err(|e| {
+            MomError::BadFile {
+                path: "<dataset>".into(),
+                message: format!("cannot encode the dataset: {e}"),
+            }
+        })?;
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&DATASET_FORMAT_VERSION.to_le_bytes());
@@ -72,9 +129,9 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Dataset, MomError> {
         u64::from_le_bytes(b)
     };
     let version = u32_at(8);
-    if version != DATASET_FORMAT_VERSION {
+    if version != DATASET_FORMAT_VERSION && version != 1 {
         return Err(bad(format!(
-            "dataset format version {version}; this build reads version {DATASET_FORMAT_VERSION}"
+            "dataset format version {version}; this build reads versions 1 to {DATASET_FORMAT_VERSION}"
         )));
     }
     let len = u64_at(12);
@@ -94,9 +151,12 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Dataset, MomError> {
     if fnv1a(payload) != u64_at(20) {
         return Err(bad("corrupt: checksum mismatch".into()));
     }
-    let (dataset, used): (Dataset, usize) =
-        bincode::serde::decode_from_slice(payload, bincode::config::standard())
-            .map_err(|e| bad(format!("corrupt payload: {e}")))?;
+    let (dataset, used): (Dataset, usize) = if version == 1 {
+        let (d, used) = decode_payload::<DatasetV1>(payload).map_err(bad)?;
+        (d.into(), used)
+    } else {
+        decode_payload(payload).map_err(bad)?
+    };
     if used != payload.len() {
         return Err(bad("corrupt payload: unused bytes".into()));
     }

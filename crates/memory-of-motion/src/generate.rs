@@ -8,41 +8,17 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use boxfddp::{BoxFddp, SolverParams, Variant};
-use ocp_core::{InitialGuess, NoObserver, Problem, Solution, Solver};
+use ocp_core::{NoObserver, Solution, Solver};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::{Dataset, MomError};
-
-/// What a problem family needs to be sampled and solved.
-pub trait Scenario: Sync {
-    /// Name stored in the dataset (`"paper-cartpole"`, ...).
-    fn system(&self) -> String;
-    /// A sentence describing the settings.
-    fn description(&self) -> String;
-    /// Draws a start state.
-    fn sample_start(&self, rng: &mut ChaCha8Rng) -> Vec<f64>;
-    /// The problem from a start state.
-    ///
-    /// # Errors
-    /// When the start state is unusable.
-    fn problem(&self, x0: &[f64]) -> Result<Problem, MomError>;
-    /// An initial guess for one attempt; `None` records a rejection (e.g. a planner that found no path).
-    ///
-    /// # Errors
-    /// When the guess cannot be built.
-    fn initial_guess(
-        &self,
-        problem: &Problem,
-        rng: &mut ChaCha8Rng,
-    ) -> Result<Option<InitialGuess>, MomError>;
-    /// Whether a solution is kept.
-    fn accept(&self, problem: &Problem, solution: &Solution) -> bool;
-}
+use crate::{Dataset, MomError, ProblemFamily};
 
 /// Sizes and limits of a generation run.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Default: 100 starts, 1 solution per start within 100 attempts, 1000 iterations, seed 0, 1 thread.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GenerationParams {
     /// Start states to sample.
     pub n_starts: usize,
@@ -56,6 +32,19 @@ pub struct GenerationParams {
     pub seed: u64,
     /// Worker threads (a local pool).
     pub threads: usize,
+}
+
+impl Default for GenerationParams {
+    fn default() -> Self {
+        Self {
+            n_starts: 100,
+            solutions_per_start: 1,
+            max_attempts_per_start: 100,
+            max_iter: 1000,
+            seed: 0,
+            threads: 1,
+        }
+    }
 }
 
 /// Receives progress: called after each start is finished with `(done, total)`.
@@ -79,12 +68,12 @@ struct StartResult {
 }
 
 fn solve_start(
-    scenario: &dyn Scenario,
+    family: &dyn ProblemFamily,
     params: &GenerationParams,
     index: usize,
     x0: Vec<f64>,
 ) -> Result<StartResult, MomError> {
-    let problem = scenario.problem(&x0)?;
+    let problem = family.problem(&x0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     rng.set_stream(1 + index as u64);
     let mut sp = SolverParams::new(Variant::BoxFddp);
@@ -94,11 +83,11 @@ fn solve_start(
     let mut attempts = 0;
     while solutions.len() < params.solutions_per_start && attempts < params.max_attempts_per_start {
         attempts += 1;
-        let Some(guess) = scenario.initial_guess(&problem, &mut rng)? else {
+        let Some(guess) = family.initial_guess(&problem, &mut rng)? else {
             continue;
         };
         let s = solver.solve(&problem, &guess, &mut NoObserver)?;
-        if scenario.accept(&problem, &s) {
+        if family.accept(&problem, &s) {
             solutions.push(s);
         }
     }
@@ -112,30 +101,36 @@ fn solve_start(
 /// Generates a dataset.
 ///
 /// # Errors
-/// [`MomError::InvalidInput`] for zero sizes or threads; errors of the scenario or the solver.
+/// [`MomError::InvalidParam`] for zero sizes, iterations or threads; errors of the family or the solver.
 pub fn generate(
-    scenario: &dyn Scenario,
+    family: &dyn ProblemFamily,
     params: &GenerationParams,
     progress: &dyn Progress,
 ) -> Result<Dataset, MomError> {
-    if params.n_starts == 0 || params.solutions_per_start == 0 || params.max_attempts_per_start == 0
-    {
-        return Err(MomError::InvalidInput(
-            "starts, solutions per start and attempts must be at least 1".into(),
-        ));
-    }
-    if params.threads == 0 {
-        return Err(MomError::InvalidInput("threads must be at least 1".into()));
+    for (name, v) in [
+        ("n_starts", params.n_starts),
+        ("solutions_per_start", params.solutions_per_start),
+        ("max_attempts_per_start", params.max_attempts_per_start),
+        ("max_iter", params.max_iter),
+        ("threads", params.threads),
+    ] {
+        if v == 0 {
+            return Err(MomError::InvalidParam {
+                name,
+                reason: "must be at least 1".into(),
+            });
+        }
     }
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     let starts: Vec<Vec<f64>> = (0..params.n_starts)
-        .map(|_| scenario.sample_start(&mut rng))
+        .map(|_| family.sample_start(&mut rng))
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(params.threads)
         .build()
-        .map_err(|e| {
-            MomError::InvalidInput(format!("cannot start {} threads: {e}", params.threads))
+        .map_err(|e| MomError::ThreadPool {
+            threads: params.threads,
+            message: e.to_string(),
         })?;
     let done = AtomicUsize::new(0);
     let total = starts.len();
@@ -144,18 +139,19 @@ pub fn generate(
             .into_par_iter()
             .enumerate()
             .map(|(i, x0)| {
-                let r = solve_start(scenario, params, i, x0);
+                let r = solve_start(family, params, i, x0);
                 progress.advance(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 r
             })
             .collect()
     });
     let probe =
-        scenario.problem(&scenario.sample_start(&mut ChaCha8Rng::seed_from_u64(params.seed)))?;
+        family.problem(&family.sample_start(&mut ChaCha8Rng::seed_from_u64(params.seed)))?;
     let (nx, nu, horizon) = (probe.nx(), probe.nu(), probe.horizon());
     let mut ds = Dataset {
-        system: scenario.system(),
-        description: scenario.description(),
+        family: family.name().to_owned(),
+        family_settings: family.settings()?,
+        description: family.description(),
         seed: params.seed,
         nx,
         nu,
@@ -168,6 +164,7 @@ pub fn generate(
         start_index: Vec::new(),
         n_starts: params.n_starts,
         n_attempts: 0,
+        clustering: None,
     };
     for (i, r) in results.into_iter().enumerate() {
         let r = r?;

@@ -1,15 +1,16 @@
-//! One solve from the command line's inputs: a named problem, a start state, an optional initial guess
+//! One solve from the command line's inputs: a problem family, a start state, an optional initial guess
 //! file, a solver variant; the result as a JSON-ready report.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use boxfddp::{BoxFddp, SolverParams, Variant};
 use ocp_core::nalgebra::DVector;
-use ocp_core::{ControlBounds, InitialGuess, Observer, Problem, Solver};
+use ocp_core::{ControlBounds, InitialGuess, Observer, Problem, RunningModel, Solver};
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::{MomError, ProblemKind, with_bounds};
+use crate::{Family, MomError};
 
 /// What `mom solve` prints.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -38,7 +39,7 @@ pub struct SolveReport {
 #[derive(Debug, Clone)]
 pub struct SolveRequest {
     /// The problem family.
-    pub problem: ProblemKind,
+    pub problem: Family,
     /// Start state.
     pub x0: Vec<f64>,
     /// Initial guess; `None` for the cold start.
@@ -169,13 +170,14 @@ impl GuessFile {
     }
 }
 
-fn broadcast(what: &str, v: &[f64], nu: usize) -> Result<DVector<f64>, MomError> {
+fn broadcast(what: &'static str, v: &[f64], nu: usize) -> Result<DVector<f64>, MomError> {
     match v.len() {
         1 => Ok(DVector::from_element(nu, v[0])),
         n if n == nu => Ok(DVector::from_row_slice(v)),
-        n => Err(MomError::InvalidInput(format!(
-            "{what} has {n} entries; expected 1 or {nu}"
-        ))),
+        n => Err(MomError::InvalidParam {
+            name: what,
+            reason: format!("{n} entries; expected 1 or {nu}"),
+        }),
     }
 }
 
@@ -184,7 +186,7 @@ fn broadcast(what: &str, v: &[f64], nu: usize) -> Result<DVector<f64>, MomError>
 /// # Errors
 /// [`MomError`] naming the bad input.
 pub fn prepare(req: &SolveRequest) -> Result<(Problem, InitialGuess), MomError> {
-    let mut problem = req.problem.build(&req.x0)?;
+    let mut problem = req.problem.problem(&req.x0)?;
     if let Some((lb, ub)) = &req.bounds {
         let nu = problem.nu();
         let b = ControlBounds::new(
@@ -195,7 +197,7 @@ pub fn prepare(req: &SolveRequest) -> Result<(Problem, InitialGuess), MomError> 
     }
     let guess = match &req.init {
         Some(g) => g.to_guess(&problem)?,
-        None => InitialGuess::cold(&problem, &req.problem.cold_control())?,
+        None => req.problem.cold_guess(&problem)?,
     };
     Ok((problem, guess))
 }
@@ -207,9 +209,10 @@ pub fn prepare(req: &SolveRequest) -> Result<(Problem, InitialGuess), MomError> 
 pub fn solve(req: &SolveRequest, observer: &mut dyn Observer) -> Result<SolveReport, MomError> {
     let (problem, guess) = prepare(req)?;
     if req.max_iter == 0 {
-        return Err(MomError::InvalidInput(
-            "--max-iter must be at least 1".into(),
-        ));
+        return Err(MomError::InvalidParam {
+            name: "max_iter",
+            reason: "must be at least 1".into(),
+        });
     }
     let mut params = SolverParams::new(req.variant);
     params.max_iter = req.max_iter;
@@ -226,4 +229,27 @@ pub fn solve(req: &SolveRequest, observer: &mut dyn Observer) -> Result<SolveRep
         xs: s.trajectory.xs_rows(),
         us: s.trajectory.us_rows(),
     })
+}
+
+/// The same problem with other control bounds on every knot.
+///
+/// # Errors
+/// [`MomError::Ocp`] when the bounds do not fit the problem.
+pub fn with_bounds(problem: &Problem, bounds: ControlBounds) -> Result<Problem, MomError> {
+    let running = problem
+        .running()
+        .iter()
+        .map(|m| {
+            RunningModel::new(
+                Arc::clone(&m.dynamics),
+                Arc::clone(&m.cost),
+                Some(bounds.clone()),
+            )
+        })
+        .collect();
+    Ok(Problem::new(
+        problem.x0().clone(),
+        running,
+        Arc::clone(problem.terminal()),
+    )?)
 }

@@ -10,7 +10,7 @@ use moe::{
 use ocp_core::nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use crate::{Dataset, MomError};
+use crate::{Dataset, MomError, ProblemFamily};
 
 /// A state expert and a control expert side by side (outputs: states, then controls).
 pub type TrajectoryRegressor = ConcatRegressor<MlpRegressor, MlpRegressor>;
@@ -18,11 +18,23 @@ pub type TrajectoryRegressor = ConcatRegressor<MlpRegressor, MlpRegressor>;
 /// States (`T + 1`) and controls (`T`) of an initial guess.
 pub type Guess = (Vec<DVector<f64>>, Vec<DVector<f64>>);
 
-/// How to produce an initial guess.
+/// How to produce an initial guess: the paper's four methods, and two ways of using more than the gate's
+/// choice.
+///
+/// Names: `cold`, `mlp`, `knn`, `moe`, `moe-cost-ranked`, `moe-best-of-K` (`K >= 1`).
+///
+/// ```
+/// use memory_of_motion::Method;
+/// let m: Method = "moe-best-of-3".parse()?;
+/// assert_eq!(m, Method::MoeBestOf(3));
+/// assert_eq!(m.to_string(), "moe-best-of-3");
+/// assert!("moe-best-of-0".parse::<Method>().is_err());
+/// # Ok::<(), memory_of_motion::MomError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(into = "String", try_from = "String")]
 pub enum Method {
-    /// `x0` at every knot, the system's cold control (hover thrust, zero force) everywhere.
+    /// `x0` at every knot, the family's cold control (hover thrust, zero force) everywhere.
     Cold,
     /// One MLP for the states and one for the controls, trained on all data (modality-agnostic).
     Mlp,
@@ -30,35 +42,84 @@ pub enum Method {
     Knn,
     /// The expert of the gate's most probable class.
     Moe,
+    /// Every expert's prediction is evaluated on the problem (one cost evaluation each) and the cheapest
+    /// is solved from.
+    MoeCostRanked,
+    /// The gate's `K` most probable experts are each solved from (in parallel in a deployment) and the
+    /// solution of lowest cost is kept.
+    MoeBestOf(usize),
 }
 
 impl Method {
-    /// All methods, baselines first.
-    pub const ALL: [Method; 4] = [Self::Cold, Self::Mlp, Self::Knn, Self::Moe];
+    /// The paper's methods, baselines first.
+    pub const PAPER: [Method; 4] = [Self::Cold, Self::Mlp, Self::Knn, Self::Moe];
 
-    /// The command-line name.
-    pub fn name(self) -> &'static str {
+    /// The methods of the warm-start benchmark: the paper's, cost-ranked experts, the best of 3 experts.
+    pub const BENCHMARK: [Method; 6] = [
+        Self::Cold,
+        Self::Mlp,
+        Self::Knn,
+        Self::Moe,
+        Self::MoeCostRanked,
+        Self::MoeBestOf(3),
+    ];
+
+    /// Whether the method produces its guess without the problem (one guess from `x0` alone).
+    pub fn is_direct(self) -> bool {
+        matches!(self, Self::Cold | Self::Mlp | Self::Knn | Self::Moe)
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::Cold => "cold",
-            Self::Mlp => "mlp",
-            Self::Knn => "knn",
-            Self::Moe => "moe",
+            Self::Cold => f.write_str("cold"),
+            Self::Mlp => f.write_str("mlp"),
+            Self::Knn => f.write_str("knn"),
+            Self::Moe => f.write_str("moe"),
+            Self::MoeCostRanked => f.write_str("moe-cost-ranked"),
+            Self::MoeBestOf(k) => write!(f, "moe-best-of-{k}"),
         }
     }
+}
 
-    /// Parses a command-line name.
-    ///
-    /// # Errors
-    /// [`MomError::InvalidInput`] listing the names.
-    pub fn from_name(name: &str) -> Result<Self, MomError> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                MomError::InvalidInput(format!(
-                    "unknown method `{name}` (known: cold, mlp, knn, moe)"
-                ))
-            })
+impl std::str::FromStr for Method {
+    type Err = MomError;
+
+    fn from_str(name: &str) -> Result<Self, MomError> {
+        let unknown = || MomError::UnknownMethod {
+            name: name.to_owned(),
+        };
+        Ok(match name {
+            "cold" => Self::Cold,
+            "mlp" => Self::Mlp,
+            "knn" => Self::Knn,
+            "moe" => Self::Moe,
+            "moe-cost-ranked" => Self::MoeCostRanked,
+            _ => {
+                let k: usize = name
+                    .strip_prefix("moe-best-of-")
+                    .and_then(|k| k.parse().ok())
+                    .ok_or_else(unknown)?;
+                if k == 0 {
+                    return Err(unknown());
+                }
+                Self::MoeBestOf(k)
+            }
+        })
+    }
+}
+
+impl From<Method> for String {
+    fn from(m: Method) -> Self {
+        m.to_string()
+    }
+}
+
+impl TryFrom<String> for Method {
+    type Error = MomError;
+    fn try_from(s: String) -> Result<Self, MomError> {
+        s.parse()
     }
 }
 
@@ -114,7 +175,7 @@ pub struct RankedGuess {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct WarmStartModel {
     /// The problem family the model was trained on (checked when loading).
-    pub system: String,
+    pub family: String,
     /// State dimension.
     pub nx: usize,
     /// Control dimension.
@@ -165,45 +226,64 @@ impl StoredModel for WarmStartModel {
     }
 }
 
-fn moe_err(e: MoeError) -> MomError {
-    MomError::InvalidInput(e.to_string())
-}
-
 impl WarmStartModel {
-    /// Trains every predictor on a dataset and its class labels (one per solution).
+    /// Trains every predictor on a clustered dataset (its [`Dataset::clustering`] labels) of `family`, whose
+    /// cold control the cold method uses.
     ///
     /// # Errors
-    /// [`MomError::InvalidInput`] for mismatched labels, an empty class, or training failures.
+    /// [`MomError::NotClustered`] for a dataset without labels; [`MomError::FamilyMismatch`] for a dataset
+    /// of another family; the errors of [`WarmStartModel::train_with_labels`].
     pub fn train(
+        ds: &Dataset,
+        family: &dyn ProblemFamily,
+        params: &WarmStartParams,
+        observer: &mut dyn TrainObserver,
+    ) -> Result<Self, MomError> {
+        if ds.family != family.name() {
+            return Err(MomError::FamilyMismatch {
+                expected: family.name().to_owned(),
+                got: ds.family.clone(),
+            });
+        }
+        let labels = ds.labels().ok_or(MomError::NotClustered)?;
+        Self::train_with_labels(
+            ds,
+            labels,
+            family.cold_control().as_slice(),
+            params,
+            observer,
+        )
+    }
+
+    /// Trains every predictor on a dataset and class labels (one per solution).
+    ///
+    /// # Errors
+    /// [`MomError::LabelCount`], [`MomError::BadLabels`], [`MomError::ShapeMismatch`] for a cold control of
+    /// the wrong size; [`MomError::Model`] for training failures.
+    pub fn train_with_labels(
         ds: &Dataset,
         labels: &[usize],
         cold_control: &[f64],
         params: &WarmStartParams,
         observer: &mut dyn TrainObserver,
     ) -> Result<Self, MomError> {
-        if labels.len() != ds.len() {
-            return Err(MomError::InvalidInput(format!(
-                "{} labels for {} solutions",
-                labels.len(),
-                ds.len()
-            )));
-        }
+        crate::check_labels(labels, ds.len())?;
         if cold_control.len() != ds.nu {
-            return Err(MomError::InvalidInput(format!(
-                "cold control has {} entries, expected {}",
-                cold_control.len(),
-                ds.nu
-            )));
+            return Err(MomError::ShapeMismatch {
+                what: "cold control",
+                expected: ds.nu,
+                got: cold_control.len(),
+            });
         }
         let n = ds.len();
         let (ns, nc) = (ds.knots() * ds.nx, ds.horizon * ds.nu);
-        let x = Matrix::new(n, ds.nx, ds.x0s.clone()).map_err(moe_err)?;
+        let x = Matrix::new(n, ds.nx, ds.x0s.clone())?;
         let mut y = Vec::with_capacity(n * (ns + nc));
         for i in 0..n {
             y.extend_from_slice(ds.states_of(i));
             y.extend_from_slice(ds.controls_of(i));
         }
-        let y = Matrix::new(n, ns + nc, y).map_err(moe_err)?;
+        let y = Matrix::new(n, ns + nc, y)?;
         let fit_pair = |p: &MlpParams,
                         seed: u64,
                         xc: &Matrix,
@@ -224,8 +304,8 @@ impl WarmStartModel {
             )?;
             ConcatRegressor::new(states, controls)
         };
-        let expert_seed = params.expert.clone().check().map_err(moe_err)?.seed();
-        let gate = params.gate.check().map_err(moe_err)?;
+        let expert_seed = params.expert.clone().check()?.seed();
+        let gate = params.gate.check()?;
         let moe = MixtureOfExperts::fit_with(&x, &y, labels, &gate, observer, |c, xc, yc, obs| {
             fit_pair(
                 &params.expert,
@@ -235,9 +315,8 @@ impl WarmStartModel {
                 &format!("expert {c}"),
                 obs,
             )
-        })
-        .map_err(moe_err)?;
-        let baseline_seed = params.baseline.clone().check().map_err(moe_err)?.seed();
+        })?;
+        let baseline_seed = params.baseline.clone().check()?.seed();
         let mlp = fit_pair(
             &params.baseline,
             baseline_seed,
@@ -245,16 +324,10 @@ impl WarmStartModel {
             &y,
             "baseline",
             observer,
-        )
-        .map_err(moe_err)?;
-        let knn = params
-            .knn
-            .check()
-            .map_err(moe_err)?
-            .fit(&x, &y)
-            .map_err(moe_err)?;
+        )?;
+        let knn = params.knn.check()?.fit(&x, &y)?;
         Ok(Self {
-            system: ds.system.clone(),
+            family: ds.family.clone(),
             nx: ds.nx,
             nu: ds.nu,
             horizon: ds.horizon,
@@ -267,12 +340,11 @@ impl WarmStartModel {
 
     fn check_x0(&self, x0: &[f64]) -> Result<(), MomError> {
         if x0.len() != self.nx {
-            return Err(MomError::InvalidInput(format!(
-                "x0 has {} entries but the model's system `{}` has {} states",
-                x0.len(),
-                self.system,
-                self.nx
-            )));
+            return Err(MomError::StartDimension {
+                family: self.family.clone(),
+                expected: self.nx,
+                got: x0.len(),
+            });
         }
         ocp_core::check_finite("x0", x0)?;
         Ok(())
@@ -295,7 +367,8 @@ impl WarmStartModel {
     /// The initial guess of `method` from `x0`: states (`T + 1`, the first equal to `x0`) and controls.
     ///
     /// # Errors
-    /// [`MomError::InvalidInput`] for an `x0` of the wrong dimension or with non-finite entries.
+    /// [`MomError::StartDimension`] or [`MomError::Ocp`] for an `x0` of the wrong dimension or with non-finite
+    /// entries; [`MomError::NeedsProblem`] for the methods that need the problem ([`Method::is_direct`]).
     pub fn predict(&self, method: Method, x0: &[f64]) -> Result<Guess, MomError> {
         self.check_x0(x0)?;
         let out = match method {
@@ -307,8 +380,10 @@ impl WarmStartModel {
             Method::Mlp => self.mlp.predict(x0),
             Method::Knn => self.knn.predict(x0),
             Method::Moe => self.moe.predict(x0),
-        }
-        .map_err(moe_err)?;
+            Method::MoeCostRanked | Method::MoeBestOf(_) => {
+                return Err(MomError::NeedsProblem { method });
+            }
+        }?;
         Ok(self.unflatten(x0, &out))
     }
 
@@ -319,7 +394,7 @@ impl WarmStartModel {
     /// As [`WarmStartModel::predict`].
     pub fn predict_ranked(&self, x0: &[f64], top: usize) -> Result<Vec<RankedGuess>, MomError> {
         self.check_x0(x0)?;
-        let ranked = self.moe.predict_ranked(x0, top).map_err(moe_err)?;
+        let ranked = self.moe.predict_ranked(x0, top)?;
         Ok(ranked
             .into_iter()
             .map(|r| {
@@ -342,18 +417,23 @@ impl WarmStartModel {
     /// Writes the model file (versioned header, atomic).
     ///
     /// # Errors
-    /// [`MomError::InvalidInput`] wrapping the model-file error.
+    /// [`MomError::Model`] wrapping the model-file error.
     pub fn save(&self, path: &Path) -> Result<(), MomError> {
-        moe::write_model(path, self, &self.system, moe::Encoding::Bincode).map_err(moe_err)
+        Ok(moe::write_model(
+            path,
+            self,
+            &self.family,
+            moe::Encoding::Bincode,
+        )?)
     }
 
     /// Reads a model file, refusing a model of another system (when `system` is given), another format or
     /// version, or a corrupt file.
     ///
     /// # Errors
-    /// [`MomError::InvalidInput`] wrapping the model-file error.
-    pub fn load(path: &Path, system: Option<&str>) -> Result<Self, MomError> {
-        let (_, model) = moe::read_model::<Self>(path, system).map_err(moe_err)?;
+    /// [`MomError::Model`] wrapping the model-file error.
+    pub fn load(path: &Path, family: Option<&str>) -> Result<Self, MomError> {
+        let (_, model) = moe::read_model::<Self>(path, family)?;
         Ok(model)
     }
 }

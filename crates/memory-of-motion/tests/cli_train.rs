@@ -166,13 +166,13 @@ fn a_model_of_another_system_is_refused() {
         threads: 1,
     };
     let ds = memory_of_motion::generate(
-        &memory_of_motion::scenarios::CartpoleScenario::zero_start(),
+        &memory_of_motion::families::CartpoleFamily::zero_start(),
         &params,
         &memory_of_motion::NoProgress,
     )
     .unwrap();
     let labels = vec![0; ds.len()];
-    let model = memory_of_motion::WarmStartModel::train(
+    let model = memory_of_motion::WarmStartModel::train_with_labels(
         &ds,
         &labels,
         &[0.0],

@@ -1,7 +1,7 @@
 //! Dataset generation is deterministic for a seed (bit for bit, any thread count); dataset files are
 //! versioned, atomic, and refused with a clear error when corrupt, truncated or foreign.
 
-use memory_of_motion::scenarios::CartpoleScenario;
+use memory_of_motion::families::CartpoleFamily;
 use memory_of_motion::{Dataset, GenerationParams, MomError, NoProgress, dataset_file, generate};
 
 fn small(seed: u64, threads: usize) -> Dataset {
@@ -13,7 +13,7 @@ fn small(seed: u64, threads: usize) -> Dataset {
         seed,
         threads,
     };
-    generate(&CartpoleScenario::random_starts(), &params, &NoProgress).unwrap()
+    generate(&CartpoleFamily::random_starts(), &params, &NoProgress).unwrap()
 }
 
 #[test]
@@ -54,7 +54,7 @@ fn zero_start_set_is_at_the_origin() {
         seed: 1,
         threads: 2,
     };
-    let ds = generate(&CartpoleScenario::zero_start(), &params, &NoProgress).unwrap();
+    let ds = generate(&CartpoleFamily::zero_start(), &params, &NoProgress).unwrap();
     assert!(!ds.is_empty());
     assert!(ds.x0s.iter().all(|&v| v == 0.0));
 }
@@ -119,8 +119,8 @@ fn bad_generation_parameters_are_errors() {
         seed: 0,
         threads: 1,
     };
-    assert!(generate(&CartpoleScenario::random_starts(), &params, &NoProgress).is_err());
+    assert!(generate(&CartpoleFamily::random_starts(), &params, &NoProgress).is_err());
     params.n_starts = 1;
     params.threads = 0;
-    assert!(generate(&CartpoleScenario::random_starts(), &params, &NoProgress).is_err());
+    assert!(generate(&CartpoleFamily::random_starts(), &params, &NoProgress).is_err());
 }

@@ -1,14 +1,14 @@
 //! The maze family: collision-free RRT-Connect guesses, clear refusals, accepted solutions that reach the goal.
 
+use memory_of_motion::families::QuadrotorMazeFamily;
 use memory_of_motion::rrt_connect::{edge_free, resample, rrt_connect, shortcut};
-use memory_of_motion::scenarios::QuadrotorMazeScenario;
-use memory_of_motion::{GenerationParams, MomError, NoProgress, Scenario, generate};
+use memory_of_motion::{GenerationParams, MomError, NoProgress, ProblemFamily, generate};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 #[test]
 fn planned_paths_are_collision_free_at_a_fine_resolution() {
-    let sc = QuadrotorMazeScenario::default();
+    let sc = QuadrotorMazeFamily::default();
     let free = |q: &[f64; 3]| sc.position_free(q);
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..5 {
@@ -30,12 +30,12 @@ fn planned_paths_are_collision_free_at_a_fine_resolution() {
 
 #[test]
 fn a_start_inside_an_obstacle_is_refused() {
-    let sc = QuadrotorMazeScenario::default();
+    let sc = QuadrotorMazeFamily::default();
     let mut x0 = vec![0.0; 12];
     x0[0] = -2.0; // on the x capsule
     let err = sc.problem(&x0).unwrap_err();
     assert!(
-        matches!(err, MomError::InvalidInput(ref m) if m.contains("inside an obstacle")),
+        matches!(err, MomError::StartInCollision { position } if position[0] == -2.0),
         "{err}"
     );
     assert!(sc.problem(&[0.0; 3]).is_err());
@@ -43,7 +43,7 @@ fn a_start_inside_an_obstacle_is_refused() {
 
 #[test]
 fn an_unreachable_goal_is_a_recorded_rejection() {
-    let mut sc = QuadrotorMazeScenario::default();
+    let mut sc = QuadrotorMazeFamily::default();
     sc.rrt.max_samples = 3;
     // A goal inside an obstacle: the planner refuses, the attempt is rejected, nothing panics or hangs.
     sc.task.quadrotor.goal[..3].copy_from_slice(&[0.0, 0.0, 0.0]);
@@ -62,7 +62,7 @@ fn an_unreachable_goal_is_a_recorded_rejection() {
 
 #[test]
 fn generated_solutions_reach_the_goal_without_collision() {
-    let sc = QuadrotorMazeScenario::default();
+    let sc = QuadrotorMazeFamily::default();
     let params = GenerationParams {
         n_starts: 4,
         solutions_per_start: 1,

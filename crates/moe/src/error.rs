@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// Everything that can go wrong in this crate.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum MoeError {
     /// A hyper-parameter is out of its valid range.
     #[error("invalid parameter `{name}`: {reason}")]

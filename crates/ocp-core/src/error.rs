@@ -2,6 +2,7 @@
 
 /// Errors raised while building or validating an optimal control problem or an initial guess.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum OcpError {
     /// A vector or matrix has the wrong length.
     #[error("{what}: expected dimension {expected}, got {got}")]

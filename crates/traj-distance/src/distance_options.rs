@@ -9,7 +9,8 @@ pub const DEFAULT_MAX_BYTES: u64 = 4 << 30;
 pub const DEFAULT_JOIN_REL_TOLERANCE: f64 = 1e-9;
 
 /// Options for [`crate::segment_distance_matrix`] and [`crate::pairwise_trajectory_distances`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DistanceOptions {
     /// Join (distance 0) the first segments of trajectories that share their start point. Default `Auto`.
     pub join_starts: JoinMode,

@@ -22,6 +22,7 @@ impl std::fmt::Display for End {
 
 /// Everything that can go wrong in this crate.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum TrajDistanceError {
     /// Fewer than two trajectories.
     #[error("need at least 2 trajectories, got {n_trajectories}")]

@@ -5,7 +5,8 @@ use crate::trajectories::Polylines;
 
 /// Whether to join (set to distance 0) the first segments of trajectories that share their start point, and
 /// likewise the last segments of trajectories that share their end point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum JoinMode {
     /// Join each pair of trajectories whose end points (start or end) are within the tolerance; leave the others.
     #[default]

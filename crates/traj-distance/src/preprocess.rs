@@ -27,7 +27,8 @@ use crate::trajectories::{Polylines, Trajectories};
 /// assert_eq!(p.n_knots(0), 2); // a straight line is one segment
 /// assert_eq!(p.end(1), &[8.0]);
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Preprocess {
     dims: Option<Vec<usize>>,
     weights: Option<Vec<f64>>,
@@ -82,6 +83,31 @@ impl Preprocess {
     pub fn simplify(mut self, tolerance: f64) -> Self {
         self.simplify_tolerance = Some(tolerance);
         self
+    }
+
+    /// The kept dimensions (`None`: all).
+    pub fn selected_dims(&self) -> Option<&[usize]> {
+        self.dims.as_deref()
+    }
+
+    /// The weights of the kept dimensions (`None`: all 1).
+    pub fn dim_weights(&self) -> Option<&[f64]> {
+        self.weights.as_deref()
+    }
+
+    /// The resampling target in knots, if any.
+    pub fn resample_knots(&self) -> Option<usize> {
+        self.resample_knots
+    }
+
+    /// The knot stride.
+    pub fn stride(&self) -> usize {
+        self.knot_stride
+    }
+
+    /// The simplification tolerance, if any.
+    pub fn simplify_tolerance(&self) -> Option<f64> {
+        self.simplify_tolerance
     }
 
     /// Applies the options to `t`.

@@ -6,12 +6,14 @@ use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
 use homology_cluster::{
-    ClusterOptions, HalfLifeOptions, Step, cluster_trajectories_observed, memory_estimate,
-    plot_barcode, plot_persistence_diagram, plot_trajectories,
+    ClusterOptions, Step, memory_estimate, plot_barcode, plot_persistence_diagram,
+    plot_trajectories,
 };
-use memory_of_motion::cluster_input::{ClusterSource, So2Mode};
-use memory_of_motion::{MomError, dataset_file};
-use traj_distance::{JoinMode, Trajectories};
+use memory_of_motion::cluster_input::ClusterSource;
+use memory_of_motion::{
+    Clustering, FeatureSpace, Features, MomError, cluster_features, dataset_file,
+};
+use traj_distance::{JoinMode, Preprocess, Trajectories};
 
 use crate::generate_cmd::default_threads;
 use crate::parse_list;
@@ -41,7 +43,8 @@ pub struct ClusterArgs {
     /// Trajectories: a float64 `.npy` array of shape N x T x M (C order) or a dataset file (its state
     /// trajectories).
     input: PathBuf,
-    /// Output folder for `clusters.json` and the plots.
+    /// Output folder for `clusters.json` and the plots (and, for a dataset file, `labelled.momd`: the dataset
+    /// carrying its clustering, for `mom train`).
     #[arg(long)]
     out: PathBuf,
     /// Dimensions to use, comma-separated indices (default: all).
@@ -53,38 +56,39 @@ pub struct ClusterArgs {
     /// Resample every trajectory to this many knots (natural cubic spline) first.
     #[arg(long)]
     resample: Option<usize>,
-    /// Keep every k-th knot (and the last) of every trajectory.
-    #[arg(long, default_value_t = 1)]
-    knot_stride: usize,
+    /// Keep every k-th knot (and the last) of every trajectory (default 1).
+    #[arg(long)]
+    knot_stride: Option<usize>,
     /// Douglas-Peucker tolerance: replace nearly straight runs of knots by one segment.
     #[arg(long)]
     simplify: Option<f64>,
-    /// Persistent homology on every s-th trajectory only (labels use all).
-    #[arg(long, default_value_t = 1)]
-    filtration_stride: usize,
-    /// ... and on every k-th knot of those.
-    #[arg(long, default_value_t = 1)]
-    filtration_knot_stride: usize,
-    /// Half-life rule: stop at a lifetime below this fraction of the previous one.
-    #[arg(long, default_value_t = 0.8)]
-    cutoff_ratio: f64,
-    /// Half-life rule: stop at a lifetime below this.
-    #[arg(long, default_value_t = 0.1)]
-    min_lifetime: f64,
-    /// Join the first segments of trajectories that share their start.
-    #[arg(long, value_enum, default_value_t = JoinArg::Auto)]
-    join_starts: JoinArg,
-    /// Join the last segments of trajectories that share their end.
-    #[arg(long, value_enum, default_value_t = JoinArg::Auto)]
-    join_ends: JoinArg,
+    /// Persistent homology on every s-th trajectory only (labels use all; default 1, or the family's).
+    #[arg(long)]
+    filtration_stride: Option<usize>,
+    /// ... and on every k-th knot of those (default 1, or the family's).
+    #[arg(long)]
+    filtration_knot_stride: Option<usize>,
+    /// Half-life rule: stop at a lifetime below this fraction of the previous one (default 0.8).
+    #[arg(long)]
+    cutoff_ratio: Option<f64>,
+    /// Half-life rule: stop at a lifetime below this (default 0.1).
+    #[arg(long)]
+    min_lifetime: Option<f64>,
+    /// Join the first segments of trajectories that share their start (default auto).
+    #[arg(long, value_enum)]
+    join_starts: Option<JoinArg>,
+    /// Join the last segments of trajectories that share their end (default auto).
+    #[arg(long, value_enum)]
+    join_ends: Option<JoinArg>,
     /// Absolute distance (in the scaled space) under which start or end points count as shared
-    /// (default: 1e-9 of the bounding-box diagonal).
+    /// (default: 1e-9 of the bounding-box diagonal, or the family's).
     #[arg(long)]
     join_tolerance: Option<f64>,
-    /// Map paper-cartpole states to [x, cos th, sin th, xd, thd] (the default for paper-cartpole datasets).
+    /// Cluster a dataset in its family's feature space (the default; for paper-cartpole the SO(2) form
+    /// [x, cos th, sin th, xd, thd] with its weights, strides and end tolerance).
     #[arg(long, conflicts_with = "no_so2")]
     so2: bool,
-    /// Keep paper-cartpole states as [x, th, xd, thd].
+    /// Cluster a dataset's states as they are (paper-cartpole: [x, th, xd, thd]) with the generic defaults.
     #[arg(long)]
     no_so2: bool,
     /// Dimensions (of the input, after --so2) of the trajectory plot.
@@ -132,51 +136,72 @@ fn available_memory_bytes() -> u64 {
         .map_or(8 << 30, |kb| kb * 1024)
 }
 
-fn options(args: &ClusterArgs) -> Result<ClusterOptions, MomError> {
-    let positive = |name: &str, v: f64| {
-        if v.is_finite() && v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(MomError::InvalidInput(format!(
-                "{name} is {v}; it must be finite and >= 0"
-            )))
+/// The options: the family's defaults for a dataset in its feature space, the generic ones otherwise, with
+/// every option given on the command line in their place.
+fn options(args: &ClusterArgs, base: ClusterOptions) -> Result<ClusterOptions, MomError> {
+    let mut o = base;
+    let given_pre = args.dims.is_some()
+        || args.scale.is_some()
+        || args.resample.is_some()
+        || args.knot_stride.is_some()
+        || args.simplify.is_some();
+    if given_pre {
+        // The preprocessing is rebuilt from what was given and what the base had.
+        let old = o.preprocess.clone();
+        let mut pre = Preprocess::new().knot_stride(args.knot_stride.unwrap_or(old.stride()));
+        let dims = match &args.dims {
+            Some(d) => Some(parse_indices("--dims", d)?),
+            None => old.selected_dims().map(<[usize]>::to_vec),
+        };
+        if let Some(d) = dims {
+            pre = pre.dims(d);
         }
-    };
-    positive("--cutoff-ratio", args.cutoff_ratio)?;
-    positive("--min-lifetime", args.min_lifetime)?;
-    if args.threads == 0 {
-        return Err(MomError::InvalidInput(
-            "--threads must be at least 1".into(),
-        ));
+        let weights = match &args.scale {
+            Some(s) => Some(parse_list("--scale", s)?),
+            None if args.dims.is_none() => old.dim_weights().map(<[f64]>::to_vec),
+            None => None,
+        };
+        if let Some(w) = weights {
+            pre = pre.weights(w);
+        }
+        if let Some(r) = args.resample.or(old.resample_knots()) {
+            pre = pre.resample(r);
+        }
+        if let Some(t) = args.simplify.or(old.simplify_tolerance()) {
+            pre = pre.simplify(t);
+        }
+        o.preprocess = pre;
     }
-    Ok(ClusterOptions {
-        dims: args
-            .dims
-            .as_deref()
-            .map(|d| parse_indices("--dims", d))
-            .transpose()?,
-        weights: args
-            .scale
-            .as_deref()
-            .map(|s| parse_list("--scale", s))
-            .transpose()?,
-        resample: args.resample,
-        knot_stride: args.knot_stride,
-        simplify: args.simplify,
-        filtration_trajectory_stride: args.filtration_stride,
-        filtration_knot_stride: args.filtration_knot_stride,
-        half_life: HalfLifeOptions {
-            cutoff_ratio: args.cutoff_ratio,
-            min_lifetime: args.min_lifetime,
-        },
-        join_starts: args.join_starts.into(),
-        join_ends: args.join_ends.into(),
-        join_tolerance: args.join_tolerance,
-        n_threads: args.threads,
-        collapse: !args.no_collapse,
-        threshold: args.threshold,
-        ..ClusterOptions::default()
-    })
+    if let Some(v) = args.filtration_stride {
+        o.filtration_trajectory_stride = v;
+    }
+    if let Some(v) = args.filtration_knot_stride {
+        o.filtration_knot_stride = v;
+    }
+    if let Some(v) = args.cutoff_ratio {
+        o.half_life.cutoff_ratio = v;
+    }
+    if let Some(v) = args.min_lifetime {
+        o.half_life.min_lifetime = v;
+    }
+    if let Some(j) = args.join_starts {
+        o.distance.join_starts = j.into();
+    }
+    if let Some(j) = args.join_ends {
+        o.distance.join_ends = j.into();
+    }
+    if args.join_tolerance.is_some() {
+        o.join_tolerance = args.join_tolerance;
+    }
+    if args.no_collapse {
+        o.collapse = false;
+    }
+    if args.threshold.is_some() {
+        o.threshold = args.threshold;
+    }
+    o.distance.n_threads = args.threads;
+    o.check()?;
+    Ok(o)
 }
 
 fn spinner() -> indicatif::ProgressBar {
@@ -192,7 +217,6 @@ fn spinner() -> indicatif::ProgressBar {
 
 pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
     let total = Instant::now();
-    let mut opts = options(args)?;
     let plot_dims = parse_indices("--plot-dims", &args.plot_dims)?;
     let [pa, pb] = plot_dims[..] else {
         return Err(MomError::InvalidInput(format!(
@@ -200,16 +224,28 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
             plot_dims.len()
         )));
     };
-    let so2 = match (args.so2, args.no_so2) {
-        (true, _) => So2Mode::Yes,
-        (_, true) => So2Mode::No,
-        _ => So2Mode::Auto,
+    let space = if args.no_so2 {
+        FeatureSpace::States
+    } else {
+        FeatureSpace::Family
     };
     let bar = spinner();
     bar.set_message(format!("reading {}", args.input.display()));
     let t0 = Instant::now();
-    let source = ClusterSource::open(&args.input, so2)?;
+    let source = ClusterSource::open(&args.input, space)?;
+    if args.so2 && !source.is_dataset() {
+        bar.finish_and_clear();
+        return Err(MomError::InvalidInput(
+            "--so2 needs a dataset file of a family with its own features (e.g. paper-cartpole), not a .npy array"
+                .into(),
+        ));
+    }
     let (n, t, m) = source.shape();
+    let base = match (source.family(), space) {
+        (Some(f), FeatureSpace::Family) => f.cluster_options(n),
+        _ => ClusterOptions::default(),
+    };
+    let mut opts = options(args, base)?;
     // Refuse before reading the values (or allocating any matrix) if it cannot fit.
     let limit = args
         .max_memory_gib
@@ -224,7 +260,7 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
     let input_bytes = (n as u64)
         .saturating_mul(t as u64 * m as u64)
         .saturating_mul(8);
-    let needed = if opts.simplify.is_some() {
+    let needed = if opts.preprocess.simplify_tolerance().is_some() {
         // Simplification can shrink the segment matrix a lot; the library's cap checks the real size.
         est.total_bytes - est.segment_matrix_bytes + input_bytes
     } else {
@@ -250,7 +286,7 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
             }
         )));
     }
-    opts.max_matrix_bytes = limit;
+    opts.distance.max_bytes = limit;
     // The pipeline counts the segment matrix it holds (its real size, after any simplification) against
     // this cap and gives ripser-rs the rest.
     opts.persistence_memory_cap_bytes = Some(
@@ -259,21 +295,27 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
     );
     let input = source.load()?;
     let read_s = t0.elapsed().as_secs_f64();
-    let traj = Trajectories::new(&input.data, n, t, m)
-        .map_err(|e| MomError::InvalidInput(e.to_string()))?;
     if pa >= m || pb >= m {
         bar.finish_and_clear();
         return Err(MomError::InvalidInput(format!(
             "--plot-dims {pa},{pb} out of range for {m} dimensions"
         )));
     }
-    let report = cluster_trajectories_observed(&traj, &opts, &mut |step: Step| {
+    let features = Features {
+        data: input.data,
+        n_dims: m,
+        description: input.description,
+    };
+    let clustering = cluster_features(&features, n, t, &opts, &mut |step: Step| {
         bar.set_message(step.to_string());
     })
-    .map_err(|e| {
-        bar.finish_and_clear();
-        MomError::InvalidInput(e.to_string())
-    })?;
+    .inspect_err(|_| bar.finish_and_clear())?;
+    let traj = Trajectories::new(&features.data, n, t, m)?;
+    let Some(report) = clustering.report.as_ref() else {
+        return Err(MomError::InvalidInput(
+            "the clustering kept no report".into(),
+        ));
+    };
 
     bar.set_message("plots");
     let t0 = Instant::now();
@@ -285,8 +327,6 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
         .input
         .file_name()
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    let plot_err =
-        |e: homology_cluster::HomologyClusterError| MomError::InvalidInput(e.to_string());
     let cut = Some(report.half_life.cut_lifetime);
     for ext in ["svg", "png"] {
         let file = |stem: &str| args.out.join(format!("{stem}.{ext}"));
@@ -296,33 +336,30 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
             &report.h1,
             cut,
             &format!("{name}: persistence ({} clusters)", report.num_clusters),
-        )
-        .map_err(plot_err)?;
+        )?;
         plot_barcode(
             &file("barcode"),
             &report.h0,
             &report.h1,
             &format!("{name}: barcode"),
-        )
-        .map_err(plot_err)?;
+        )?;
         plot_trajectories(
             &file("trajectories"),
             &traj,
             &report.labels,
             (pa, pb),
             &format!("{name}: clusters"),
-        )
-        .map_err(plot_err)?;
+        )?;
     }
     let plots_s = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
     let json = clusters_json(
         args,
-        &input.description,
+        &features.description,
         (n, t, m),
-        &opts,
-        &report,
+        &clustering,
+        report,
         est,
         read_s,
         plots_s,
@@ -330,6 +367,23 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
     )?;
     let path = args.out.join("clusters.json");
     dataset_file::write_atomic(&path, json.as_bytes())?;
+    if let Some((dataset, _)) = input.dataset {
+        let labelled = args.out.join("labelled.momd");
+        let warnings = report.warnings.clone();
+        dataset_file::save(&labelled, &dataset.with_clustering(clustering.clone())?)?;
+        for w in &warnings {
+            eprintln!("mom: warning: {w}");
+        }
+        eprintln!(
+            "{} clusters of {n} trajectories ({} segments in the filtration) in {:.2} s -> {} and {}",
+            clustering.num_clusters,
+            report.n_segments,
+            total.elapsed().as_secs_f64(),
+            path.display(),
+            labelled.display()
+        );
+        return Ok(());
+    }
     for w in &report.warnings {
         eprintln!("mom: warning: {w}");
     }
@@ -348,7 +402,7 @@ fn clusters_json(
     args: &ClusterArgs,
     description: &str,
     (n, t, m): (usize, usize, usize),
-    opts: &ClusterOptions,
+    clustering: &Clustering,
     report: &homology_cluster::ClusterReport,
     est: homology_cluster::MemoryEstimate,
     read_s: f64,
@@ -376,23 +430,12 @@ fn clusters_json(
     );
     obj.insert(
         "options".into(),
-        serde_json::json!({
-            "dims": opts.dims,
-            "scale": opts.weights,
-            "resample": opts.resample,
-            "knot_stride": opts.knot_stride,
-            "simplify": opts.simplify,
-            "filtration_stride": opts.filtration_trajectory_stride,
-            "filtration_knot_stride": opts.filtration_knot_stride,
-            "cutoff_ratio": opts.half_life.cutoff_ratio,
-            "min_lifetime": opts.half_life.min_lifetime,
-            "join_starts": format!("{:?}", opts.join_starts).to_lowercase(),
-            "join_ends": format!("{:?}", opts.join_ends).to_lowercase(),
-            "join_tolerance": opts.join_tolerance,
-            "threads": opts.n_threads,
-            "collapse": opts.collapse,
-            "threshold": opts.threshold,
-        }),
+        serde_json::to_value(&clustering.options)
+            .map_err(|e| MomError::InvalidInput(format!("cannot encode the options: {e}")))?,
+    );
+    obj.insert(
+        "h1_lifetimes".into(),
+        serde_json::json!(clustering.h1_lifetimes),
     );
     serde_json::to_string_pretty(&serde_json::Value::Object(obj))
         .map_err(|e| MomError::InvalidInput(format!("cannot encode the report: {e}")))

@@ -2,38 +2,40 @@
 
 use std::path::PathBuf;
 
-use clap::ValueEnum;
-use memory_of_motion::scenarios::{CartpoleScenario, QuadrotorMazeScenario};
-use memory_of_motion::{GenerationParams, MomError, Progress, Scenario, dataset_file, generate};
+use memory_of_motion::families::CartpoleFamily;
+use memory_of_motion::{
+    Family, GenerationParams, MomError, ProblemFamily, Registry, dataset_file, generate,
+};
 
-use crate::parse_list;
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum FamilyArg {
-    /// The paper's cart-pole swing-up.
-    Cartpole,
-    /// The paper's quadrotor maze (RRT-Connect initial guesses).
-    QuadrotorMaze,
-}
+use crate::{Bar, parse_list};
 
 #[derive(clap::Args)]
 pub struct GenerateArgs {
-    /// The problem family.
-    #[arg(value_enum)]
-    family: FamilyArg,
-    /// Start from x0 = 0 with initial controls in +-5 N (the two-mode set) instead of random starts.
+    /// The problem family: paper-cartpole (alias cartpole), quadrotor-maze, paper-quadrotor,
+    /// crocoddyl-cartpole.
+    #[arg(value_parser = crate::parse_family)]
+    family: Family,
+    /// The family's settings as JSON (the `family_settings` a dataset records); default: the family's.
     #[arg(long)]
+    settings: Option<String>,
+    /// Start from x0 = 0 with initial controls in +-5 N (the two-mode set) instead of random starts
+    /// (families with a start box and random initial controls: the cart-pole).
+    #[arg(long, conflicts_with = "settings")]
     zero_start: bool,
     /// Half-widths of the start box, comma-separated (cart-pole default: 1,pi,1,pi/2).
-    #[arg(long = "start-box", allow_hyphen_values = true)]
+    #[arg(
+        long = "start-box",
+        allow_hyphen_values = true,
+        conflicts_with = "settings"
+    )]
     start_box: Option<String>,
     /// Number of start states.
     #[arg(long, default_value_t = 100)]
     starts: usize,
-    /// Accepted solutions per start (default: 10 for the cart-pole, 1 for the maze).
+    /// Accepted solutions per start (default: the family's; 10 for the cart-pole, 1 for the maze).
     #[arg(long)]
     per_start: Option<usize>,
-    /// Attempts per start before giving up (default: 100 for the cart-pole, 1 for the maze).
+    /// Attempts per start before giving up (default: the family's; 100 for the cart-pole, 1 for the maze).
     #[arg(long)]
     max_attempts: Option<usize>,
     /// Solver iteration limit.
@@ -57,58 +59,48 @@ pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
 }
 
-/// A progress bar on standard error; indicatif hides it when standard error is not a terminal.
-pub struct Bar(indicatif::ProgressBar);
-
-impl Progress for Bar {
-    fn advance(&self, done: usize, total: usize) {
-        self.0.set_length(total as u64);
-        self.0.set_position(done as u64);
+/// The family with the settings the options ask for. `--zero-start` and `--start-box` edit the cart-pole's
+/// settings; the registry's builder refuses them for a family without those settings.
+fn family(args: &GenerateArgs) -> Result<Family, MomError> {
+    let name = args.family.to_string();
+    let registry = Registry::builtin();
+    if let Some(s) = &args.settings {
+        return registry.build(&name, s);
     }
+    if !args.zero_start && args.start_box.is_none() {
+        return Ok(args.family.clone());
+    }
+    let base = if args.zero_start {
+        CartpoleFamily::zero_start()
+    } else {
+        CartpoleFamily::random_starts()
+    };
+    let mut settings: serde_json::Value = serde_json::from_str(&base.settings()?)
+        .map_err(|e| MomError::InvalidInput(format!("cannot edit the settings: {e}")))?;
+    if let Some(b) = &args.start_box {
+        let v = parse_list("--start-box", b)?;
+        settings["start_box"] = serde_json::json!(v);
+    }
+    registry
+        .build(&name, &settings.to_string())
+        .map_err(|e| match e {
+            MomError::BadSettings { family, message } => MomError::BadSettings {
+                family,
+                message: format!(
+                    "--zero-start and --start-box set a start box and random initial controls ({message})"
+                ),
+            },
+            other => other,
+        })
 }
 
 pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
-    let cartpole;
-    let maze;
-    let (scenario, per_start, max_attempts): (&dyn Scenario, usize, usize) = match args.family {
-        FamilyArg::Cartpole => {
-            let mut sc = if args.zero_start {
-                CartpoleScenario::zero_start()
-            } else {
-                CartpoleScenario::random_starts()
-            };
-            if let Some(b) = &args.start_box {
-                let v = parse_list("--start-box", b)?;
-                sc.start_box = v.try_into().map_err(|v: Vec<f64>| {
-                    MomError::InvalidInput(format!("--start-box needs 4 values, got {}", v.len()))
-                })?;
-            }
-            sc.check()?;
-            cartpole = sc;
-            (
-                &cartpole,
-                args.per_start.unwrap_or(10),
-                args.max_attempts.unwrap_or(100),
-            )
-        }
-        FamilyArg::QuadrotorMaze => {
-            if args.zero_start || args.start_box.is_some() {
-                return Err(MomError::InvalidInput(
-                    "--zero-start and --start-box apply to the cart-pole only".into(),
-                ));
-            }
-            maze = QuadrotorMazeScenario::default();
-            (
-                &maze,
-                args.per_start.unwrap_or(1),
-                args.max_attempts.unwrap_or(1),
-            )
-        }
-    };
+    let family = family(args)?;
+    let defaults = family.generation_params();
     let params = GenerationParams {
         n_starts: args.starts,
-        solutions_per_start: per_start,
-        max_attempts_per_start: max_attempts,
+        solutions_per_start: args.per_start.unwrap_or(defaults.solutions_per_start),
+        max_attempts_per_start: args.max_attempts.unwrap_or(defaults.max_attempts_per_start),
         max_iter: args.max_iter,
         seed: args.seed,
         threads: args.threads,
@@ -120,7 +112,7 @@ pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
     );
     bar.set_message("solving");
     let t = std::time::Instant::now();
-    let ds = generate(scenario, &params, &Bar(bar.clone()))?;
+    let ds = generate(&*family, &params, &Bar(bar.clone()))?;
     bar.finish_and_clear();
     dataset_file::save(&args.out, &ds)?;
     if let Some(dir) = &args.npy {

@@ -9,7 +9,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use memory_of_motion::MomError;
+use memory_of_motion::{Family, MomError};
 
 mod cluster_cmd;
 mod generate_cmd;
@@ -58,6 +58,21 @@ pub(crate) fn parse_list(what: &str, s: &str) -> Result<Vec<f64>, MomError> {
             })
         })
         .collect()
+}
+
+/// A family name of the built-in registry, for clap.
+pub(crate) fn parse_family(name: &str) -> Result<Family, MomError> {
+    name.parse()
+}
+
+/// A progress bar on standard error for `(done, total)` progress; indicatif hides it off a terminal.
+pub(crate) struct Bar(pub indicatif::ProgressBar);
+
+impl memory_of_motion::Progress for Bar {
+    fn advance(&self, done: usize, total: usize) {
+        self.0.set_length(total as u64);
+        self.0.set_position(done as u64);
+    }
 }
 
 fn main() -> ExitCode {

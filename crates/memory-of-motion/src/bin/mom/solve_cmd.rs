@@ -4,17 +4,10 @@ use std::path::PathBuf;
 
 use boxfddp::Variant;
 use clap::ValueEnum;
-use memory_of_motion::{GuessFile, MomError, ProblemKind, SolveRequest, solve};
+use memory_of_motion::{Family, GuessFile, MomError, SolveRequest, solve};
 use ocp_core::{NoObserver, ObserverMode, VerbosePrinter};
 
 use crate::parse_list;
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ProblemArg {
-    PaperCartpole,
-    PaperQuadrotor,
-    CrocoddylCartpole,
-}
 
 #[derive(Clone, Copy, ValueEnum)]
 pub enum SolverArg {
@@ -26,9 +19,9 @@ pub enum SolverArg {
 
 #[derive(clap::Args)]
 pub struct SolveArgs {
-    /// The problem.
-    #[arg(long, value_enum)]
-    problem: ProblemArg,
+    /// The problem family: paper-cartpole, quadrotor-maze, paper-quadrotor or crocoddyl-cartpole.
+    #[arg(long, value_parser = crate::parse_family)]
+    problem: Family,
     /// Start state, comma-separated (e.g. `0.1,-3.14,0,0`).
     #[arg(long, allow_hyphen_values = true)]
     x0: String,
@@ -57,11 +50,7 @@ pub struct SolveArgs {
 }
 
 pub fn run_solve(args: &SolveArgs) -> Result<(), MomError> {
-    let problem = match args.problem {
-        ProblemArg::PaperCartpole => ProblemKind::PaperCartpole,
-        ProblemArg::PaperQuadrotor => ProblemKind::PaperQuadrotor,
-        ProblemArg::CrocoddylCartpole => ProblemKind::CrocoddylCartpole,
-    };
+    let problem = args.problem.clone();
     let variant = match args.solver {
         SolverArg::Boxfddp => Variant::BoxFddp,
         SolverArg::Boxddp => Variant::BoxDdp,

@@ -1,16 +1,21 @@
-//! `mom train`: learn the warm-start predictors from a dataset and its class labels.
+//! `mom train`: learn the warm-start predictors from a clustered dataset (or a dataset and its labels).
 
 use std::path::PathBuf;
 
-use memory_of_motion::{MomError, ProblemKind, WarmStartModel, WarmStartParams, dataset_file};
+use memory_of_motion::{
+    MomError, Registry, WarmStartModel, WarmStartParams, check_labels, cluster, dataset_file,
+    read_labels,
+};
 
 #[derive(clap::Args)]
 pub struct TrainArgs {
-    /// The dataset file (from `mom generate`).
+    /// The dataset file: clustered (`labelled.momd` from `mom cluster`) or not (from `mom generate`; then it is
+    /// clustered here with the family's defaults unless `--labels` is given).
     dataset: PathBuf,
-    /// Class labels: `clusters.json` from `mom cluster` (key `labels`) or a JSON array, one per solution.
+    /// Class labels in place of the dataset's: `clusters.json` from `mom cluster` (key `labels`) or a JSON
+    /// array, one per solution.
     #[arg(long)]
-    labels: PathBuf,
+    labels: Option<PathBuf>,
     /// Output model file.
     #[arg(long)]
     out: PathBuf,
@@ -39,67 +44,41 @@ impl moe::TrainObserver for Log {
     }
 }
 
-fn read_labels(path: &PathBuf) -> Result<Vec<usize>, MomError> {
-    let bad = |message: String| MomError::BadFile {
-        path: path.clone(),
-        message,
-    };
-    let text = std::fs::read_to_string(path).map_err(|source| MomError::Io {
-        path: path.clone(),
-        source,
-    })?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| bad(format!("not valid JSON: {e}")))?;
-    let arr = match &v {
-        serde_json::Value::Array(a) => a,
-        serde_json::Value::Object(o) => {
-            o.get("labels").and_then(|l| l.as_array()).ok_or_else(|| {
-                bad("expected a JSON array or an object with an array `labels`".into())
-            })?
-        }
-        _ => {
-            return Err(bad(
-                "expected a JSON array or an object with an array `labels`".into(),
-            ));
-        }
-    };
-    arr.iter()
-        .enumerate()
-        .map(|(i, l)| {
-            l.as_u64()
-                .map(|x| x as usize)
-                .ok_or_else(|| bad(format!("label {i} is not a non-negative integer")))
-        })
-        .collect()
-}
-
 pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
-    let ds = dataset_file::load(&args.dataset)?;
-    let labels = read_labels(&args.labels)?;
-    let cold = ProblemKind::from_name(&ds.system)
-        .map(|k| k.cold_control().as_slice().to_vec())
-        .unwrap_or_else(|_| {
-            if ds.system == "quadrotor-maze" {
-                vec![dynamics::QuadrotorParams::default().hover_thrust(); ds.nu]
-            } else {
-                vec![0.0; ds.nu]
-            }
-        });
+    let mut ds = dataset_file::load(&args.dataset)?;
+    let family = Registry::builtin().family_of(&ds)?;
+    let params = WarmStartParams::default().seeded(args.seed);
     let bar = indicatif::ProgressBar::new_spinner();
-    let model = WarmStartModel::train(
-        &ds,
-        &labels,
-        &cold,
-        &WarmStartParams::default().seeded(args.seed),
-        &mut Log(bar.clone()),
-    )?;
+    let model = if let Some(path) = &args.labels {
+        let labels = read_labels(path)?;
+        check_labels(&labels, ds.len())?;
+        WarmStartModel::train_with_labels(
+            &ds,
+            &labels,
+            family.cold_control().as_slice(),
+            &params,
+            &mut Log(bar.clone()),
+        )?
+    } else {
+        if ds.clustering.is_none() {
+            bar.set_message("clustering with the family's defaults");
+            let c = cluster(&ds, &family.cluster_options(ds.len()).threads(2))?;
+            eprintln!(
+                "{} is not clustered: {} classes with the family's default options",
+                args.dataset.display(),
+                c.num_clusters
+            );
+            ds = ds.with_clustering(c)?;
+        }
+        WarmStartModel::train(&ds, &*family, &params, &mut Log(bar.clone()))?
+    };
     bar.finish_and_clear();
     model.save(&args.out)?;
     let (moe, mlp) = model.parameter_counts();
     eprintln!(
         "trained on {} solutions of `{}` in {} classes (mixture {moe} parameters, MLP {mlp}) -> {}",
         ds.len(),
-        ds.system,
+        ds.family,
         model.moe.n_clusters(),
         args.out.display()
     );

@@ -3,9 +3,7 @@
 use std::path::PathBuf;
 
 use boxfddp::{BoxFddp, Variant};
-use memory_of_motion::scenarios::QuadrotorMazeScenario;
-use memory_of_motion::{Method, MomError, ProblemKind, Scenario, WarmStartModel};
-use ocp_core::{InitialGuess, NoObserver, Solver};
+use memory_of_motion::{Method, MomError, Registry, WarmStartModel, method_guesses, run_method};
 use serde_json::json;
 
 use crate::parse_list;
@@ -18,10 +16,11 @@ pub struct WarmstartArgs {
     /// Start state, comma-separated.
     #[arg(long, allow_hyphen_values = true)]
     x0: String,
-    /// cold, mlp, knn or moe.
+    /// cold, mlp, knn, moe, moe-cost-ranked or moe-best-of-K.
     #[arg(long, default_value = "moe")]
     method: String,
-    /// Also solve the problem from the guess with BoxFDDP and report the result.
+    /// Also solve the problem from the guess with BoxFDDP (for best-of-K: from each, keeping the best) and
+    /// report the result.
     #[arg(long)]
     solve: bool,
     /// Print the result as one JSON object.
@@ -29,31 +28,42 @@ pub struct WarmstartArgs {
     json: bool,
 }
 
+fn rows(v: &[ocp_core::nalgebra::DVector<f64>]) -> Vec<Vec<f64>> {
+    v.iter().map(|x| x.as_slice().to_vec()).collect()
+}
+
 pub fn run_warmstart(args: &WarmstartArgs) -> Result<(), MomError> {
     let model = WarmStartModel::load(&args.model, None)?;
     let x0 = parse_list("--x0", &args.x0)?;
-    let method = Method::from_name(&args.method)?;
-    let (xs, us) = model.predict(method, &x0)?;
+    let method: Method = args.method.parse()?;
+    let (xs, us) = if method.is_direct() {
+        model.predict(method, &x0)?
+    } else {
+        let family = Registry::builtin().get(&model.family)?;
+        let problem = family.problem(&x0)?;
+        method_guesses(&model, method, &problem, &x0)?
+            .into_iter()
+            .next()
+            .ok_or(MomError::NoGuess { method })?
+    };
     let mut out = json!({
-        "system": model.system,
-        "method": method.name(),
-        "xs": xs.iter().map(|x| x.as_slice().to_vec()).collect::<Vec<_>>(),
-        "us": us.iter().map(|u| u.as_slice().to_vec()).collect::<Vec<_>>(),
+        "system": model.family,
+        "method": method.to_string(),
+        "xs": rows(&xs),
+        "us": rows(&us),
     });
     if args.solve {
-        let problem = if model.system == "quadrotor-maze" {
-            QuadrotorMazeScenario::default().problem(&x0)?
-        } else {
-            ProblemKind::from_name(&model.system)?.build(&x0)?
-        };
-        let guess = InitialGuess::from_states_controls(&problem, xs, us, false)?;
-        let s =
-            BoxFddp::with_defaults(Variant::BoxFddp).solve(&problem, &guess, &mut NoObserver)?;
+        let family = Registry::builtin().get(&model.family)?;
+        let problem = family.problem(&x0)?;
+        let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+        let (r, s) = run_method(&mut solver, &*family, &model, method, &problem, &x0, false)?;
         out["solution"] = json!({
             "converged": s.converged,
             "iterations": s.iterations,
             "cost": s.cost,
             "reason": s.reason,
+            "success": r.success,
+            "strict_success": r.strict,
             "xs": s.trajectory.xs_rows(),
             "us": s.trajectory.us_rows(),
         });
@@ -61,11 +71,7 @@ pub fn run_warmstart(args: &WarmstartArgs) -> Result<(), MomError> {
     if args.json {
         println!("{out}");
     } else {
-        println!(
-            "{} guess for `{}` from x0 = {x0:?}",
-            method.name(),
-            model.system
-        );
+        println!("{method} guess for `{}` from x0 = {x0:?}", model.family);
         if let Some(s) = out.get("solution") {
             println!(
                 "solved: converged {} after {} iterations, cost {}",

@@ -1,0 +1,575 @@
+//! The warm-start evaluation: solve test problems of a family from each method's guess and compare.
+//!
+//! [`evaluate`] solves every start from every [`Method`]'s guess with BoxFDDP (a local rayon pool, one
+//! solver workspace per worker) and returns an [`Evaluation`]: per-start records, and per method the success
+//! rates under the family's two rules ([`ProblemFamily::success`], [`ProblemFamily::accept`]), iteration, time
+//! and cost statistics over the successful solves, success within iteration budgets, and how often the
+//! method found the best known mode (the lowest final cost any method reached from that start, within a
+//! tolerance). Everything but the measured seconds is deterministic.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use boxfddp::{BoxFddp, SolverParams, Variant};
+use ocp_core::{InitialGuess, IterationInfo, Observer, Problem, Solution, Solver};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::{Guess, Method, MomError, ProblemFamily, Progress, WarmStartModel};
+
+/// Settings of [`evaluate`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EvaluationOptions {
+    /// The methods compared (default: [`Method::BENCHMARK`]).
+    pub methods: Vec<Method>,
+    /// Solver iteration limit (default 1000).
+    pub max_iter: usize,
+    /// Worker threads of the local pool (default 1).
+    pub threads: usize,
+    /// Iteration budgets of the success-within-budget profile (default 10, 20, 30, 50, 100, 200, 500, 1000).
+    pub budgets: Vec<usize>,
+    /// A solve finds the best mode when its final cost is at most this factor times the lowest final cost any
+    /// method reached from that start (default 1.01).
+    pub best_mode_tolerance: f64,
+    /// Keep each solve's cost-against-time trace (default true; needed for cost-against-time plots).
+    pub record_traces: bool,
+}
+
+impl Default for EvaluationOptions {
+    fn default() -> Self {
+        Self {
+            methods: Method::BENCHMARK.to_vec(),
+            max_iter: 1000,
+            threads: 1,
+            budgets: vec![10, 20, 30, 50, 100, 200, 500, 1000],
+            best_mode_tolerance: 1.01,
+            record_traces: true,
+        }
+    }
+}
+
+impl EvaluationOptions {
+    /// Checks the settings.
+    ///
+    /// # Errors
+    /// [`MomError::InvalidParam`] naming the setting.
+    pub fn check(&self) -> Result<(), MomError> {
+        let bad = |name: &'static str, reason: &str| {
+            Err(MomError::InvalidParam {
+                name,
+                reason: reason.into(),
+            })
+        };
+        if self.methods.is_empty() {
+            return bad("methods", "at least one method is needed");
+        }
+        if self.max_iter == 0 {
+            return bad("max_iter", "must be at least 1");
+        }
+        if self.threads == 0 {
+            return bad("threads", "must be at least 1");
+        }
+        if !(self.best_mode_tolerance.is_finite() && self.best_mode_tolerance >= 1.0) {
+            return bad("best_mode_tolerance", "must be finite and >= 1");
+        }
+        Ok(())
+    }
+}
+
+/// One solve of one method from one start.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// The family's success rule ([`ProblemFamily::success`]).
+    pub success: bool,
+    /// The family's strict rule ([`ProblemFamily::accept`]).
+    pub strict: bool,
+    /// The solver's stopping criterion was met.
+    pub converged: bool,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Final cost.
+    pub cost: f64,
+    /// Wall-clock seconds (for best-of-k: the sum over the tried experts, the time one core needs; for
+    /// cost-ranked: with the ranking).
+    pub seconds: f64,
+    /// Cost of the guess itself.
+    pub initial_cost: f64,
+    /// `(seconds since the solve began, cost)` after every iteration (empty unless recorded).
+    #[serde(skip)]
+    pub trace: Vec<(f64, f64)>,
+}
+
+/// All methods from one start.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StartRecord {
+    /// The start state.
+    pub x0: Vec<f64>,
+    /// One run per method, in [`Evaluation::methods`] order.
+    pub runs: Vec<RunRecord>,
+}
+
+/// Success within an iteration budget.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BudgetRate {
+    /// The budget.
+    pub iterations: usize,
+    /// Fraction of the starts solved (success rule) within it.
+    pub rate: f64,
+}
+
+/// One method's statistics (iterations, seconds and final costs over its successful solves).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MethodSummary {
+    /// Fraction of starts meeting the success rule.
+    pub success_rate: f64,
+    /// Fraction meeting the strict rule.
+    pub strict_success_rate: f64,
+    /// Fraction of converged solves.
+    pub converged_rate: f64,
+    /// Mean iterations.
+    pub iterations_mean: f64,
+    /// Standard deviation of the iterations.
+    pub iterations_sd: f64,
+    /// Median iterations.
+    pub iterations_median: f64,
+    /// Mean seconds.
+    pub seconds_mean: f64,
+    /// Standard deviation of the seconds.
+    pub seconds_sd: f64,
+    /// Median seconds.
+    pub seconds_median: f64,
+    /// Mean final cost.
+    pub final_cost_mean: f64,
+    /// Standard deviation of the final cost.
+    pub final_cost_sd: f64,
+    /// Median final cost.
+    pub final_cost_median: f64,
+    /// Median cost of the guesses (all starts).
+    pub initial_cost_median: f64,
+    /// Fraction of starts where the method reached the best known mode.
+    pub best_mode_rate: f64,
+    /// Success within each budget.
+    pub success_within_budget: Vec<BudgetRate>,
+}
+
+/// What [`evaluate`] found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// The family.
+    pub family: String,
+    /// The success rule and the strict rule, in words.
+    pub success_rule: String,
+    /// The strict rule in words.
+    pub strict_rule: String,
+    /// The methods, in the order of every record.
+    pub methods: Vec<Method>,
+    /// The settings.
+    pub options: EvaluationOptions,
+    /// Every start and its runs.
+    pub starts: Vec<StartRecord>,
+    /// Per method, in [`Evaluation::methods`] order.
+    pub summaries: Vec<MethodSummary>,
+    /// The lowest final cost any method reached from each start.
+    pub best_known_cost: Vec<f64>,
+    /// Indices of the starts no method solved.
+    pub unsolved: Vec<usize>,
+    /// Wall-clock seconds of the whole evaluation.
+    pub seconds: f64,
+}
+
+impl Evaluation {
+    /// The summary of `method`, if it was evaluated.
+    pub fn summary(&self, method: Method) -> Option<&MethodSummary> {
+        let j = self.methods.iter().position(|m| *m == method)?;
+        self.summaries.get(j)
+    }
+
+    /// The runs of method number `j` (in [`Evaluation::methods`] order), one per start.
+    pub fn runs_of(&self, j: usize) -> impl Iterator<Item = &RunRecord> {
+        self.starts.iter().filter_map(move |s| s.runs.get(j))
+    }
+}
+
+/// `n` test starts of `family` from `seed` (their own stream of the seed, apart from any generation's).
+pub fn test_starts(family: &dyn ProblemFamily, n: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(u64::MAX);
+    (0..n).map(|_| family.sample_start(&mut rng)).collect()
+}
+
+/// The guesses `method` solves from for `problem` (one, or `K` for best-of-`K`).
+///
+/// # Errors
+/// The model's prediction errors; [`MomError::Ocp`] when a cost cannot be evaluated.
+pub fn method_guesses(
+    model: &WarmStartModel,
+    method: Method,
+    problem: &Problem,
+    x0: &[f64],
+) -> Result<Vec<Guess>, MomError> {
+    Ok(match method {
+        Method::MoeBestOf(k) => model
+            .predict_ranked(x0, k)?
+            .into_iter()
+            .map(|g| (g.xs, g.us))
+            .collect(),
+        Method::MoeCostRanked => {
+            let mut best: Option<(f64, Guess)> = None;
+            for g in model.predict_ranked(x0, model.moe.n_clusters())? {
+                let c = problem.cost(&g.xs, &g.us)?;
+                if best.as_ref().is_none_or(|(bc, _)| c < *bc) {
+                    best = Some((c, (g.xs, g.us)));
+                }
+            }
+            best.map(|(_, g)| g).into_iter().collect()
+        }
+        direct => vec![model.predict(direct, x0)?],
+    })
+}
+
+/// Records the cost after every iteration with its wall-clock time since the solve began.
+struct Timed {
+    start: Instant,
+    record: bool,
+    trace: Vec<(f64, f64)>,
+}
+
+impl Observer for Timed {
+    fn observe(&mut self, info: &IterationInfo) {
+        if self.record {
+            self.trace
+                .push((self.start.elapsed().as_secs_f64(), info.cost));
+        }
+    }
+}
+
+fn solve_from(
+    solver: &mut BoxFddp,
+    family: &dyn ProblemFamily,
+    problem: &Problem,
+    (xs, us): Guess,
+    record: bool,
+) -> Result<(RunRecord, Solution), MomError> {
+    let initial_cost = problem.cost(&xs, &us)?;
+    let guess = InitialGuess::from_states_controls(problem, xs, us, false)?;
+    let mut obs = Timed {
+        start: Instant::now(),
+        record,
+        trace: Vec::new(),
+    };
+    let s = solver.solve(problem, &guess, &mut obs)?;
+    let seconds = obs.start.elapsed().as_secs_f64();
+    let record = RunRecord {
+        success: family.success(problem, &s),
+        strict: family.accept(problem, &s),
+        converged: s.converged,
+        iterations: s.iterations,
+        cost: s.cost,
+        seconds,
+        initial_cost,
+        trace: obs.trace,
+    };
+    Ok((record, s))
+}
+
+/// One method from one start: the best (lowest final cost) of its guesses' solves, seconds summed, and that
+/// solution.
+///
+/// # Errors
+/// Prediction, cost or solver errors; [`MomError::NoGuess`] when the method has no guess.
+pub fn run_method(
+    solver: &mut BoxFddp,
+    family: &dyn ProblemFamily,
+    model: &WarmStartModel,
+    method: Method,
+    problem: &Problem,
+    x0: &[f64],
+    record_trace: bool,
+) -> Result<(RunRecord, Solution), MomError> {
+    let t = Instant::now();
+    let guesses = method_guesses(model, method, problem, x0)?;
+    let ranking = if method == Method::MoeCostRanked {
+        t.elapsed().as_secs_f64()
+    } else {
+        0.0
+    };
+    let mut best: Option<(RunRecord, Solution)> = None;
+    let mut total = ranking;
+    for g in guesses {
+        let (r, s) = solve_from(solver, family, problem, g, record_trace)?;
+        total += r.seconds;
+        if best.as_ref().is_none_or(|(b, _)| r.cost < b.cost) {
+            best = Some((r, s));
+        }
+    }
+    let (mut best, solution) = best.ok_or(MomError::NoGuess { method })?;
+    best.seconds = total;
+    Ok((best, solution))
+}
+
+/// Mean and (population) standard deviation; NaN for no values.
+pub fn mean_sd(v: &[f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64;
+    (m, var.sqrt())
+}
+
+/// The upper median (the element at `len / 2` once sorted); NaN for no values.
+pub fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s.get(s.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The statistics of one method's runs (`best_known[i]` is start `i`'s lowest final cost of any method).
+pub fn summarise(
+    runs: &[&RunRecord],
+    best_known: &[f64],
+    opts: &EvaluationOptions,
+) -> MethodSummary {
+    let n = runs.len().max(1) as f64;
+    let ok: Vec<&RunRecord> = runs.iter().copied().filter(|r| r.success).collect();
+    let it: Vec<f64> = ok.iter().map(|r| r.iterations as f64).collect();
+    let secs: Vec<f64> = ok.iter().map(|r| r.seconds).collect();
+    let cost: Vec<f64> = ok.iter().map(|r| r.cost).collect();
+    let init: Vec<f64> = runs.iter().map(|r| r.initial_cost).collect();
+    let ((im, isd), (sm, ssd), (cm, csd)) = (mean_sd(&it), mean_sd(&secs), mean_sd(&cost));
+    MethodSummary {
+        success_rate: ok.len() as f64 / n,
+        strict_success_rate: runs.iter().filter(|r| r.strict).count() as f64 / n,
+        converged_rate: runs.iter().filter(|r| r.converged).count() as f64 / n,
+        iterations_mean: im,
+        iterations_sd: isd,
+        iterations_median: median(&it),
+        seconds_mean: sm,
+        seconds_sd: ssd,
+        seconds_median: median(&secs),
+        final_cost_mean: cm,
+        final_cost_sd: csd,
+        final_cost_median: median(&cost),
+        initial_cost_median: median(&init),
+        best_mode_rate: runs
+            .iter()
+            .zip(best_known)
+            .filter(|(r, b)| r.cost <= opts.best_mode_tolerance * **b)
+            .count() as f64
+            / n,
+        success_within_budget: opts
+            .budgets
+            .iter()
+            .map(|&k| BudgetRate {
+                iterations: k,
+                rate: runs
+                    .iter()
+                    .filter(|r| r.success && r.iterations <= k)
+                    .count() as f64
+                    / n,
+            })
+            .collect(),
+    }
+}
+
+/// Solves every start of `starts` from every method's guess and compares the methods.
+///
+/// `progress` is told after each start (`done`, `total`).
+///
+/// # Errors
+/// [`MomError::InvalidParam`] for bad options; a start the family refuses; prediction or solver errors.
+pub fn evaluate(
+    family: &dyn ProblemFamily,
+    model: &WarmStartModel,
+    starts: &[Vec<f64>],
+    opts: &EvaluationOptions,
+    progress: &dyn Progress,
+) -> Result<Evaluation, MomError> {
+    opts.check()?;
+    if model.family != family.name() {
+        return Err(MomError::FamilyMismatch {
+            expected: family.name().to_owned(),
+            got: model.family.clone(),
+        });
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .map_err(|e| MomError::ThreadPool {
+            threads: opts.threads,
+            message: e.to_string(),
+        })?;
+    let mut sp = SolverParams::new(Variant::BoxFddp);
+    sp.max_iter = opts.max_iter;
+    let sp = sp.check()?;
+    let t = Instant::now();
+    let done = AtomicUsize::new(0);
+    let total = starts.len();
+    let results: Vec<Result<StartRecord, MomError>> = pool.install(|| {
+        starts
+            .par_iter()
+            .map_init(
+                || BoxFddp::new(sp.clone()),
+                |solver, x0| {
+                    let problem = family.problem(x0)?;
+                    let runs = opts
+                        .methods
+                        .iter()
+                        .map(|&m| {
+                            run_method(solver, family, model, m, &problem, x0, opts.record_traces)
+                                .map(|(r, _)| r)
+                        })
+                        .collect::<Result<Vec<_>, _>>()?;
+                    progress.advance(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                    Ok(StartRecord {
+                        x0: x0.clone(),
+                        runs,
+                    })
+                },
+            )
+            .collect()
+    });
+    let records: Vec<StartRecord> = results.into_iter().collect::<Result<_, _>>()?;
+    let seconds = t.elapsed().as_secs_f64();
+    Ok(summarise_records(family, records, opts, seconds))
+}
+
+/// Builds an [`Evaluation`] from per-start records (as [`evaluate`] does).
+pub fn summarise_records(
+    family: &dyn ProblemFamily,
+    records: Vec<StartRecord>,
+    opts: &EvaluationOptions,
+    seconds: f64,
+) -> Evaluation {
+    let best_known: Vec<f64> = records
+        .iter()
+        .map(|r| r.runs.iter().map(|m| m.cost).fold(f64::INFINITY, f64::min))
+        .collect();
+    let summaries = (0..opts.methods.len())
+        .map(|j| {
+            let runs: Vec<&RunRecord> = records.iter().filter_map(|r| r.runs.get(j)).collect();
+            summarise(&runs, &best_known, opts)
+        })
+        .collect();
+    let unsolved = (0..records.len())
+        .filter(|&i| records[i].runs.iter().all(|r| !r.success))
+        .collect();
+    let (success_rule, strict_rule) = family.success_rules();
+    Evaluation {
+        family: family.name().to_owned(),
+        success_rule,
+        strict_rule,
+        methods: opts.methods.clone(),
+        options: opts.clone(),
+        starts: records,
+        summaries,
+        best_known_cost: best_known,
+        unsolved,
+        seconds,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(success: bool, iterations: usize, cost: f64) -> RunRecord {
+        RunRecord {
+            success,
+            strict: success && cost < 10.0,
+            converged: success,
+            iterations,
+            cost,
+            seconds: iterations as f64 * 1e-3,
+            initial_cost: 2.0 * cost,
+            trace: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn statistics_are_over_successful_solves() {
+        let opts = EvaluationOptions {
+            budgets: vec![10, 30],
+            ..EvaluationOptions::default()
+        };
+        let runs = [
+            run(true, 10, 5.0),
+            run(true, 30, 20.0),
+            run(false, 1000, 500.0),
+        ];
+        let refs: Vec<&RunRecord> = runs.iter().collect();
+        let s = summarise(&refs, &[5.0, 19.9, 100.0], &opts);
+        assert!((s.success_rate - 2.0 / 3.0).abs() < 1e-12);
+        assert!((s.strict_success_rate - 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!((s.iterations_mean, s.iterations_sd), (20.0, 10.0));
+        assert_eq!(s.iterations_median, 30.0); // upper median of [10, 30]
+        assert_eq!(s.final_cost_median, 20.0);
+        assert_eq!(s.initial_cost_median, 40.0);
+        // 5 <= 1.01 * 5 and 20 <= 1.01 * 19.9, 500 > 1.01 * 100.
+        assert!((s.best_mode_rate - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(
+            s.success_within_budget
+                .iter()
+                .map(|b| b.rate)
+                .collect::<Vec<_>>(),
+            vec![1.0 / 3.0, 2.0 / 3.0]
+        );
+    }
+
+    #[test]
+    fn empty_statistics_are_nan_not_a_panic() {
+        let s = summarise(&[], &[], &EvaluationOptions::default());
+        assert!(s.iterations_mean.is_nan() && s.iterations_median.is_nan());
+        assert_eq!(s.success_rate, 0.0);
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(mean_sd(&[1.0, 3.0]), (2.0, 1.0));
+    }
+
+    #[test]
+    fn options_are_checked() {
+        let ok = EvaluationOptions::default();
+        assert!(ok.check().is_ok());
+        for bad in [
+            EvaluationOptions {
+                methods: vec![],
+                ..ok.clone()
+            },
+            EvaluationOptions {
+                max_iter: 0,
+                ..ok.clone()
+            },
+            EvaluationOptions {
+                threads: 0,
+                ..ok.clone()
+            },
+            EvaluationOptions {
+                best_mode_tolerance: 0.5,
+                ..ok.clone()
+            },
+        ] {
+            assert!(matches!(bad.check(), Err(MomError::InvalidParam { .. })));
+        }
+    }
+
+    #[test]
+    fn the_family_rules_decide_success() {
+        use crate::families::QuadrotorMazeFamily;
+        let f = QuadrotorMazeFamily::default();
+        let records = vec![StartRecord {
+            x0: vec![0.0; 12],
+            runs: vec![run(true, 5, 3.0), run(false, 9, 1.0)],
+        }];
+        let opts = EvaluationOptions {
+            methods: vec![Method::Cold, Method::Moe],
+            ..EvaluationOptions::default()
+        };
+        let e = summarise_records(&f, records, &opts, 0.0);
+        assert_eq!(e.best_known_cost, vec![1.0]);
+        assert!(e.unsolved.is_empty());
+        assert!(e.success_rule.contains("100"));
+        assert_eq!(e.summary(Method::Moe).map(|s| s.best_mode_rate), Some(1.0));
+        assert_eq!(e.summary(Method::Knn), None);
+    }
+}
