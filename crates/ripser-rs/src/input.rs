@@ -1,5 +1,6 @@
 //! Parsers for Ripser's input formats. Every error names the 1-based line (for the binary
-//! formats: the 1-based byte offset) where the input went wrong; parsers never panic.
+//! formats: the 1-based byte offset) where the input went wrong; parsers never panic. Only with
+//! the `cli` feature.
 
 use std::io::BufRead;
 

@@ -26,19 +26,19 @@ pub enum DenseStorage {
 ///
 /// ```
 /// let opts = ripser_rs::RipsOptions::new().max_dim(1).threads(2).modulus(3);
-/// assert_eq!(opts.get_max_dim(), 1);
+/// assert_eq!(opts, ripser_rs::RipsOptions::new().modulus(3).threads(2));
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct RipsOptions {
-    max_dim: usize,
-    threshold: Option<f64>,
-    modulus: u32,
-    threads: usize,
-    collapse: bool,
-    parallel_collapse: bool,
-    memory_cap_bytes: u64,
-    cocycles: bool,
-    dense_storage: DenseStorage,
+    pub(crate) max_dim: usize,
+    pub(crate) threshold: Option<f64>,
+    pub(crate) modulus: u32,
+    pub(crate) threads: usize,
+    pub(crate) collapse: bool,
+    pub(crate) parallel_collapse: bool,
+    pub(crate) memory_cap_bytes: u64,
+    pub(crate) cocycles: bool,
+    pub(crate) dense_storage: DenseStorage,
 }
 
 impl Default for RipsOptions {
@@ -116,15 +116,6 @@ impl RipsOptions {
         self.dense_storage = storage;
         self
     }
-    /// The configured maximal dimension.
-    pub fn get_max_dim(&self) -> usize {
-        self.max_dim
-    }
-    /// The configured threshold, if any.
-    pub fn get_threshold(&self) -> Option<f64> {
-        self.threshold
-    }
-
     /// Validates the options.
     pub(crate) fn check(&self) -> Result<CheckedOptions, RipserError> {
         if self.threads == 0 {

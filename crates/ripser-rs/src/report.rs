@@ -1,49 +1,30 @@
 //! Ripser 1.2's standard output, reproduced verbatim from a parsed input (used by the `ripser-rs`
-//! binary; returned as a string, never printed by the library).
+//! binary; returned as a string, never printed by the library). Only with the `cli` feature.
 
 use crate::barcodes::Barcodes;
-use crate::cpp_float::format_g6;
 use crate::error::RipserError;
 use crate::input::ParsedInput;
-use crate::options::{DenseStorage, RipsOptions};
+use crate::options::RipsOptions;
 use crate::rips::{enclosing_radius, rips_lower_f32, rips_sparse_f32};
+use crate::ripser_printf::format_g6;
 use std::fmt::Write;
 
-/// Command-line settings that change the computation or the printout.
+/// Command-line settings: the computation's options and the printout's ratio.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportSettings {
-    /// `--dim`: maximal homology dimension (Ripser clamps it to `n - 2`).
-    pub dim: usize,
-    /// `--threshold`.
-    pub threshold: Option<f32>,
+    /// `--dim` ([`RipsOptions::max_dim`]: Ripser clamps it to `n - 2`), `--threshold` (a value
+    /// of `f32`, as Ripser reads it), `--modulus`, `--threads`, `--collapse`, the memory cap and
+    /// the dense storage.
+    pub options: RipsOptions,
     /// `--ratio`: only intervals of dimension >= 1 with `death > birth * ratio` are printed.
     pub ratio: f32,
-    /// `--modulus`.
-    pub modulus: u32,
-    /// `--threads`.
-    pub threads: usize,
-    /// Edge collapse pre-pass.
-    pub collapse: bool,
-    /// Collapse tests on the `threads` too ([`RipsOptions::parallel_collapse`]).
-    pub parallel_collapse: bool,
-    /// Memory cap in bytes ([`RipsOptions::memory_cap_bytes`]).
-    pub memory_cap_bytes: u64,
-    /// How a dense matrix is held ([`RipsOptions::dense_storage`]).
-    pub dense_storage: DenseStorage,
 }
 
 impl Default for ReportSettings {
     fn default() -> Self {
         Self {
-            dim: 1,
-            threshold: None,
+            options: RipsOptions::new(),
             ratio: 1.0,
-            modulus: 2,
-            threads: 1,
-            collapse: false,
-            parallel_collapse: false,
-            memory_cap_bytes: crate::options::DEFAULT_MEMORY_CAP_BYTES,
-            dense_storage: DenseStorage::Auto,
         }
     }
 }
@@ -70,13 +51,9 @@ pub fn ripser_report(
     s: &ReportSettings,
 ) -> Result<(String, Barcodes), RipserError> {
     let mut out = String::new();
-    let mut opts = RipsOptions::new()
-        .modulus(s.modulus)
-        .threads(s.threads)
-        .collapse(s.collapse)
-        .parallel_collapse(s.parallel_collapse)
-        .memory_cap_bytes(s.memory_cap_bytes)
-        .dense_storage(s.dense_storage);
+    let dim = s.options.max_dim;
+    let threshold = s.options.threshold;
+    let opts = s.options.clone();
     let n;
     let bars = match input {
         ParsedInput::Sparse { n: nn, edges } => {
@@ -87,17 +64,17 @@ pub fn ripser_report(
                 "sparse distance matrix with {n} points and {}/{pairs} entries",
                 edges.len()
             );
-            if let Some(t) = s.threshold {
-                opts = opts.threshold(f64::from(t));
-            }
-            rips_sparse_f32(n, edges, &opts.clone().max_dim(clamp_dim(s.dim, n)))?
+            rips_sparse_f32(n, edges, &opts.max_dim(clamp_dim(dim, n)))?
         }
-        ParsedInput::Points { n: nn, dim, coords } if s.threshold.is_some() => {
+        ParsedInput::Points {
+            n: nn,
+            dim: ambient,
+            coords,
+        } if threshold.is_some() => {
             n = *nn;
-            let _ = writeln!(out, "point cloud with {n} points in dimension {dim}");
-            let lower = point_cloud_lower_f32(n, *dim, coords);
-            let t = s.threshold.map_or(f64::INFINITY, f64::from);
-            rips_lower_f32(n, &lower, &opts.threshold(t).max_dim(clamp_dim(s.dim, n)))?
+            let _ = writeln!(out, "point cloud with {n} points in dimension {ambient}");
+            let lower = point_cloud_lower_f32(n, *ambient, coords);
+            rips_lower_f32(n, &lower, &opts.max_dim(clamp_dim(dim, n)))?
         }
         _ => {
             let (nn, computed): (usize, Option<Vec<f32>>) = match input {
@@ -128,7 +105,7 @@ pub fn ripser_report(
                 format_g6(f64::from(min)),
                 format_g6(f64::from(max_finite))
             );
-            match s.threshold {
+            match threshold {
                 None => {
                     let r = enclosing_radius(n, lower);
                     let _ = writeln!(
@@ -136,32 +113,29 @@ pub fn ripser_report(
                         "distance matrix with {n} points, using threshold at enclosing radius {}",
                         format_g6(r)
                     );
-                    rips_lower_f32(n, lower, &opts.threshold(r).max_dim(clamp_dim(s.dim, n)))?
+                    rips_lower_f32(n, lower, &opts.threshold(r).max_dim(clamp_dim(dim, n)))?
                 }
                 Some(t) => {
-                    let num_edges = lower.iter().filter(|&&d| d <= t).count();
+                    // `t` is an `f32` value (the CLI's): comparing in `f64` is comparing in `f32`.
+                    let num_edges = lower.iter().filter(|&&d| f64::from(d) <= t).count();
                     // Ripser prints (n * n - 1) / 2 here (sic).
                     let shown = ((n as u128) * (n as u128)).saturating_sub(1) / 2;
                     let _ = writeln!(
                         out,
                         "sparse distance matrix with {n} points and {num_edges}/{shown} entries"
                     );
-                    rips_lower_f32(
-                        n,
-                        lower,
-                        &opts.threshold(f64::from(t)).max_dim(clamp_dim(s.dim, n)),
-                    )?
+                    rips_lower_f32(n, lower, &opts.max_dim(clamp_dim(dim, n)))?
                 }
             }
         }
     };
-    let shown_dims = if n >= 2 { s.dim.min(n - 2) } else { 0 };
-    for dim in 0..=shown_dims {
-        let _ = writeln!(out, "persistence intervals in dim {dim}:");
-        for iv in bars.intervals(dim) {
+    let shown_dims = clamp_dim(dim, n);
+    for d in 0..=shown_dims {
+        let _ = writeln!(out, "persistence intervals in dim {d}:");
+        for iv in bars.intervals(d) {
             if iv.is_essential() {
                 let _ = writeln!(out, " [{}, )", format_g6(iv.birth));
-            } else if dim == 0 || (iv.death as f32) > (iv.birth as f32) * s.ratio {
+            } else if d == 0 || (iv.death as f32) > (iv.birth as f32) * s.ratio {
                 let _ = writeln!(out, " [{},{})", format_g6(iv.birth), format_g6(iv.death));
             }
         }

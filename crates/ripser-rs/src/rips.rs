@@ -1,5 +1,18 @@
-//! Public entry points: validate the input, pick the threshold, estimate memory, run the engine in
-//! a local thread pool.
+//! The entry point [`rips`]: validate the input ([`RipsInput`]), pick the threshold, estimate the
+//! memory, run the engine in a local thread pool. The older per-shape functions are shorthands for
+//! it.
+//!
+//! Memory: the cap ([`RipsOptions::memory_cap_bytes`]) is enforced twice. Before allocating,
+//! what the run surely allocates (input copy, edge lists; for `max_dim >= 2` also the expected
+//! number of higher simplices) is estimated (`estimate_memory`), and inputs above the cap are
+//! refused with [`RipserError::MemoryCap`]. While the reduction runs, every structure that grows
+//! claims its bytes from a [`MemoryMeter`] (see the `cohomology` module).
+//!
+//! Dense storage: a dense matrix of at most 16 384 points is expanded to full rows (in place,
+//! `4 n^2` bytes in `f32`), so that enumerating the cofacets of a simplex streams its vertices'
+//! rows; [`DenseStorage::Lower`] keeps the lower triangle instead (half the memory, slower).
+//! Thresholded inputs with few edges under the threshold, and every input with the edge
+//! collapse, run on a sparse graph of the edges kept.
 
 use crate::barcodes::Barcodes;
 use crate::binomial::BinomialTable;
@@ -11,34 +24,216 @@ use crate::memory_meter::MemoryMeter;
 use crate::options::{CheckedOptions, DenseStorage, RipsOptions};
 use crate::value::Value;
 
-/// Barcodes of the Vietoris–Rips filtration of a distance matrix given as its lower triangle in
-/// Ripser's order (`d(i, j)` for `i > j` at `i (i - 1) / 2 + j`), computed in `f32` exactly like
-/// Ripser.
+/// The input of a barcode computation: a finite metric space (or any symmetric non-negative
+/// dissimilarity) in one of the shapes [`rips`] reads. Dense matrices and sparse edge lists come
+/// in `f32` (computed in `f32`, exactly like Ripser) or `f64` (computed in `f64`); point clouds
+/// are in `f64`, their distances computed and the filtration evaluated in `f64`.
+///
+/// ```
+/// use ripser_rs::{Metric, RipsInput};
+/// let lower = [1.0f32, 2.0, 1.5];
+/// let a = RipsInput::LowerF32 { n: 3, lower: &lower };
+/// let coords = [0.0, 0.0, 3.0, 4.0];
+/// let b = RipsInput::PointCloud { n_points: 2, ambient_dim: 2, coords: &coords, metric: Metric::Euclidean };
+/// assert_eq!(a.n_points(), 3);
+/// assert_eq!(b.n_points(), 2);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum RipsInput<'a> {
+    /// A distance matrix as its lower triangle in Ripser's order (`d(i, j)` for `i > j` at
+    /// `i (i - 1) / 2 + j`), computed in `f32` exactly like Ripser.
+    LowerF32 {
+        /// Number of points.
+        n: usize,
+        /// The `n (n - 1) / 2` distances.
+        lower: &'a [f32],
+    },
+    /// As [`RipsInput::LowerF32`] with `f64` distances, computed in `f64`.
+    LowerF64 {
+        /// Number of points.
+        n: usize,
+        /// The `n (n - 1) / 2` distances.
+        lower: &'a [f64],
+    },
+    /// A full symmetric `n x n` distance matrix (row-major), computed in `f32`. The diagonal is
+    /// ignored; the matrix must be exactly symmetric.
+    FullF32 {
+        /// Number of points.
+        n: usize,
+        /// The `n * n` entries.
+        full: &'a [f32],
+    },
+    /// As [`RipsInput::FullF32`] with `f64` distances, computed in `f64`.
+    FullF64 {
+        /// Number of points.
+        n: usize,
+        /// The `n * n` entries.
+        full: &'a [f64],
+    },
+    /// `n_points` points in `R^ambient_dim`, `coords` row-major, with the distances of
+    /// `metric` (computed, and the filtration evaluated, in `f64`).
+    PointCloud {
+        /// Number of points.
+        n_points: usize,
+        /// Coordinates per point.
+        ambient_dim: usize,
+        /// The `n_points * ambient_dim` coordinates (finite).
+        coords: &'a [f64],
+        /// The distance between two points.
+        metric: Metric,
+    },
+    /// A sparse distance graph on `n` vertices, edges `(i, j, d)` with `f32` lengths, computed in
+    /// `f32` like Ripser's sparse mode. Self-loops are ignored; missing edges are absent from the
+    /// filtration; without a threshold all edges are used.
+    SparseF32 {
+        /// Number of vertices.
+        n: usize,
+        /// The edges.
+        edges: &'a [(usize, usize, f32)],
+    },
+    /// As [`RipsInput::SparseF32`] with `f64` lengths, computed in `f64`; duplicate edges must
+    /// agree.
+    SparseF64 {
+        /// Number of vertices.
+        n: usize,
+        /// The edges.
+        edges: &'a [(usize, usize, f64)],
+    },
+}
+
+impl RipsInput<'_> {
+    /// The number of points (vertices) of the input.
+    pub fn n_points(&self) -> usize {
+        match *self {
+            Self::LowerF32 { n, .. }
+            | Self::LowerF64 { n, .. }
+            | Self::FullF32 { n, .. }
+            | Self::FullF64 { n, .. }
+            | Self::SparseF32 { n, .. }
+            | Self::SparseF64 { n, .. } => n,
+            Self::PointCloud { n_points, .. } => n_points,
+        }
+    }
+}
+
+/// The distance between the points of a [`RipsInput::PointCloud`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Metric {
+    /// The Euclidean distance (squares summed in coordinate order, then the square root).
+    #[default]
+    Euclidean,
+    /// The sum of the coordinates' absolute differences (L1).
+    Manhattan,
+    /// The largest of the coordinates' absolute differences (L-infinity).
+    Chebyshev,
+}
+
+/// Barcodes of the Vietoris–Rips filtration of `input`, in dimensions `0..=max_dim` of
+/// `options`, with the intervals of each dimension in Ripser's order. The one entry point of the
+/// library: every input shape is validated and dispatched here (NaN, infinite and negative
+/// distances and non-finite coordinates are refused with an error naming their index).
+///
+/// ```
+/// use ripser_rs::{RipsInput, RipsOptions, rips};
+/// // Four points on a square of side 1 (diagonals sqrt 2): one H1 class [1, sqrt 2).
+/// let s = 2f64.sqrt();
+/// let lower = [1.0, s, 1.0, 1.0, s, 1.0];
+/// let bars = rips(&RipsInput::LowerF64 { n: 4, lower: &lower }, &RipsOptions::new())?;
+/// assert_eq!(bars.intervals(1).len(), 1);
+/// assert_eq!((bars.intervals(1)[0].birth, bars.intervals(1)[0].death), (1.0, s));
+/// # Ok::<(), ripser_rs::RipserError>(())
+/// ```
+pub fn rips(input: &RipsInput<'_>, options: &RipsOptions) -> Result<Barcodes, RipserError> {
+    let opts = options.check()?;
+    let all_edges = || opts.threshold.unwrap_or(f64::INFINITY);
+    match *input {
+        RipsInput::LowerF32 { n, lower } => run_dense(n, validate_lower(n, lower)?, &opts),
+        RipsInput::LowerF64 { n, lower } => run_dense(n, validate_lower(n, lower)?, &opts),
+        RipsInput::FullF32 { n, full } => run_dense(n, full_to_lower(n, full)?, &opts),
+        RipsInput::FullF64 { n, full } => run_dense(n, full_to_lower(n, full)?, &opts),
+        RipsInput::PointCloud {
+            n_points,
+            ambient_dim,
+            coords,
+            metric,
+        } => {
+            let lower = point_cloud_lower(n_points, ambient_dim, coords, metric)?;
+            run_dense(n_points, lower, &opts)
+        }
+        RipsInput::SparseF32 { n, edges } => {
+            run_sparse(n, clean_edges(n, edges)?, all_edges(), &opts)
+        }
+        RipsInput::SparseF64 { n, edges } => {
+            let mut clean = clean_edges(n, edges)?;
+            check_duplicates(&mut clean)?;
+            run_sparse(n, clean, all_edges(), &opts)
+        }
+    }
+}
+
+/// Shorthand for [`rips`] on [`RipsInput::LowerF32`]: the barcodes of a distance matrix given as
+/// its lower triangle in Ripser's order, computed in `f32` exactly like Ripser.
 pub fn rips_lower_f32(
     n: usize,
     lower: &[f32],
     opts: &RipsOptions,
 ) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    let lower = validate_lower(n, lower)?;
-    run_dense(n, lower, &opts)
+    rips(&RipsInput::LowerF32 { n, lower }, opts)
 }
 
-/// As [`rips_lower_f32`] for `f64` distances; the computation is done in `f64`.
+/// Shorthand for [`rips`] on [`RipsInput::LowerF64`] (kept for a release; prefer [`rips`]).
 pub fn rips_lower_f64(
     n: usize,
     lower: &[f64],
     opts: &RipsOptions,
 ) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    let lower = validate_lower(n, lower)?;
-    run_dense(n, lower, &opts)
+    rips(&RipsInput::LowerF64 { n, lower }, opts)
 }
 
-/// Barcodes of a full symmetric `n x n` distance matrix (row-major). The diagonal is ignored;
-/// the matrix must be exactly symmetric. Computed in `f64`.
+/// Shorthand for [`rips`] on [`RipsInput::FullF64`] (kept for a release; prefer [`rips`]).
 pub fn rips_full(n: usize, full: &[f64], opts: &RipsOptions) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
+    rips(&RipsInput::FullF64 { n, full }, opts)
+}
+
+/// Shorthand for [`rips`] on a Euclidean [`RipsInput::PointCloud`] (kept for a release; prefer
+/// [`rips`]).
+pub fn rips_point_cloud(
+    n_points: usize,
+    ambient_dim: usize,
+    coords: &[f64],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    let input = RipsInput::PointCloud {
+        n_points,
+        ambient_dim,
+        coords,
+        metric: Metric::Euclidean,
+    };
+    rips(&input, opts)
+}
+
+/// Shorthand for [`rips`] on [`RipsInput::SparseF64`] (kept for a release; prefer [`rips`]).
+pub fn rips_sparse(
+    n: usize,
+    edges: &[(usize, usize, f64)],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    rips(&RipsInput::SparseF64 { n, edges }, opts)
+}
+
+/// Shorthand for [`rips`] on [`RipsInput::SparseF32`] (kept for a release; prefer [`rips`]).
+pub fn rips_sparse_f32(
+    n: usize,
+    edges: &[(usize, usize, f32)],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    rips(&RipsInput::SparseF32 { n, edges }, opts)
+}
+
+/// The lower triangle of a full matrix, checked for symmetry and validated.
+fn full_to_lower<V: Value>(n: usize, full: &[V]) -> Result<Vec<V>, RipserError> {
     if n == 0 {
         return Err(RipserError::EmptyInput);
     }
@@ -55,32 +250,26 @@ pub fn rips_full(n: usize, full: &[f64], opts: &RipsOptions) -> Result<Barcodes,
     for i in 0..n {
         for j in 0..i {
             let (a, b) = (full[i * n + j], full[j * n + i]);
-            if a != b && !(a.is_nan() && b.is_nan()) {
+            if a != b && !(a.to_f64().is_nan() && b.to_f64().is_nan()) {
                 return Err(RipserError::InvalidValue {
                     location: format!("full[{i}][{j}]"),
-                    value: format!("{a}"),
+                    value: format!("{}", a.to_f64()),
                     reason: "matrix is not symmetric",
                 });
             }
             lower.push(a);
         }
     }
-    let lower = {
-        let raw = lower;
-        validate_lower(n, &raw)?
-    };
-    run_dense(n, lower, &opts)
+    validate_lower(n, &lower)
 }
 
-/// Barcodes of the Euclidean distances of `n_points` points in `R^ambient_dim`, `coords`
-/// row-major. Distances are computed and the filtration evaluated in `f64`.
-pub fn rips_point_cloud(
+/// The validated lower triangle of the distances of a point cloud.
+fn point_cloud_lower(
     n_points: usize,
     ambient_dim: usize,
     coords: &[f64],
-    opts: &RipsOptions,
-) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
+    metric: Metric,
+) -> Result<Vec<f64>, RipserError> {
     if n_points == 0 {
         return Err(RipserError::EmptyInput);
     }
@@ -104,19 +293,17 @@ pub fn rips_point_cloud(
         }
     }
     // The raw distances are dropped once validated (one copy of the matrix in memory).
-    let lower = validate_lower(n_points, &euclidean_lower(n_points, ambient_dim, coords))?;
-    run_dense(n_points, lower, &opts)
+    validate_lower(
+        n_points,
+        &metric_lower(n_points, ambient_dim, coords, metric),
+    )
 }
 
-/// Barcodes of a sparse distance graph on `n` vertices: edges `(i, j, d)` with `i != j`
-/// (self-loops are ignored, like Ripser; duplicate edges must agree). Missing edges are absent
-/// from the filtration. Without a threshold, all edges are used. Computed in `f64`.
-pub fn rips_sparse(
+/// The edges with their vertices and lengths checked, self-loops dropped and `-0.0` made `0.0`.
+fn clean_edges<V: Value + std::ops::Add<Output = V>>(
     n: usize,
-    edges: &[(usize, usize, f64)],
-    opts: &RipsOptions,
-) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
+    edges: &[(usize, usize, V)],
+) -> Result<Vec<(usize, usize, V)>, RipserError> {
     if n == 0 {
         return Err(RipserError::EmptyInput);
     }
@@ -127,11 +314,16 @@ pub fn rips_sparse(
                 "edge {k} ({i}, {j}) has a vertex >= n = {n}"
             )));
         }
-        check_distance(d, || format!("edge {k} ({i}, {j})"))?;
+        check_distance(d.to_f64(), || format!("edge {k} ({i}, {j})"))?;
         if i != j {
-            clean.push((i, j, d + 0.0));
+            clean.push((i, j, d + V::ZERO));
         }
     }
+    Ok(clean)
+}
+
+/// Sorts the edges by their vertex pairs and refuses duplicates of different lengths.
+fn check_duplicates(clean: &mut [(usize, usize, f64)]) -> Result<(), RipserError> {
     clean.sort_by_key(|a| (a.0.min(a.1), a.0.max(a.1)));
     for w in clean.windows(2) {
         let ka = (w[0].0.min(w[0].1), w[0].0.max(w[0].1));
@@ -144,8 +336,7 @@ pub fn rips_sparse(
             });
         }
     }
-    let thr = opts.threshold.unwrap_or(f64::INFINITY);
-    run_sparse(n, clean, thr, &opts)
+    Ok(())
 }
 
 /// Ripser's enclosing radius `min_i max_j d(i, j)` of a lower-triangular matrix (0 for one point).
@@ -228,14 +419,21 @@ fn row_of(k: usize) -> usize {
     i
 }
 
-fn euclidean_lower(n: usize, dim: usize, coords: &[f64]) -> Vec<f64> {
+fn metric_lower(n: usize, dim: usize, coords: &[f64], metric: Metric) -> Vec<f64> {
     let mut lower = Vec::with_capacity(n * (n - 1) / 2);
     for i in 0..n {
         let a = &coords[i * dim..(i + 1) * dim];
         for j in 0..i {
             let b = &coords[j * dim..(j + 1) * dim];
-            let s: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-            lower.push(s.sqrt());
+            let pairs = a.iter().zip(b);
+            lower.push(match metric {
+                Metric::Euclidean => {
+                    let s: f64 = pairs.map(|(x, y)| (x - y) * (x - y)).sum();
+                    s.sqrt()
+                }
+                Metric::Manhattan => pairs.map(|(x, y)| (x - y).abs()).sum(),
+                Metric::Chebyshev => pairs.map(|(x, y)| (x - y).abs()).fold(0.0, f64::max),
+            });
         }
     }
     lower
@@ -442,32 +640,6 @@ impl<V: Value> CollapseInput<V> for SparseGraph<V> {
     }
 }
 
-/// As [`rips_sparse`] with `f32` lengths, computed in `f32` like Ripser's sparse mode.
-pub fn rips_sparse_f32(
-    n: usize,
-    edges: &[(usize, usize, f32)],
-    opts: &RipsOptions,
-) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    if n == 0 {
-        return Err(RipserError::EmptyInput);
-    }
-    let mut clean = Vec::with_capacity(edges.len());
-    for (k, &(i, j, d)) in edges.iter().enumerate() {
-        if i >= n || j >= n {
-            return Err(RipserError::Shape(format!(
-                "edge {k} ({i}, {j}) has a vertex >= n = {n}"
-            )));
-        }
-        check_distance(f64::from(d), || format!("edge {k} ({i}, {j})"))?;
-        if i != j {
-            clean.push((i, j, d + 0.0));
-        }
-    }
-    let thr = opts.threshold.unwrap_or(f64::INFINITY);
-    run_sparse(n, clean, thr, &opts)
-}
-
 fn run_sparse<V: Value>(
     n: usize,
     edges: Vec<(usize, usize, V)>,
@@ -615,6 +787,112 @@ mod tests {
                 death: s
             }]
         );
+    }
+
+    /// Every [`RipsInput`] variant through [`rips`]: the square with diagonals in each shape,
+    /// and the shorthands give what `rips` gives.
+    #[test]
+    fn rips_dispatches_every_input() {
+        let s = 2f64.sqrt();
+        let lower = [1.0, s, 1.0, 1.0, s, 1.0];
+        let lower32 = lower.map(|d| d as f32);
+        let mut full = vec![0.0; 16];
+        let mut k = 0;
+        for i in 0..4 {
+            for j in 0..i {
+                full[i * 4 + j] = lower[k];
+                full[j * 4 + i] = lower[k];
+                k += 1;
+            }
+        }
+        let full32: Vec<f32> = full.iter().map(|&d| d as f32).collect();
+        let pts = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
+        let edges: Vec<(usize, usize, f64)> = (0..4)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .zip(lower)
+            .map(|((i, j), d)| (i, j, d))
+            .collect();
+        let edges32: Vec<(usize, usize, f32)> =
+            edges.iter().map(|&(i, j, d)| (i, j, d as f32)).collect();
+        let o = RipsOptions::new();
+        let cloud = |metric| RipsInput::PointCloud {
+            n_points: 4,
+            ambient_dim: 2,
+            coords: &pts,
+            metric,
+        };
+        let f32_bar = (1.0, f64::from(s as f32));
+        for (input, bar) in [
+            (
+                RipsInput::LowerF32 {
+                    n: 4,
+                    lower: &lower32,
+                },
+                f32_bar,
+            ),
+            (
+                RipsInput::LowerF64 {
+                    n: 4,
+                    lower: &lower,
+                },
+                (1.0, s),
+            ),
+            (
+                RipsInput::FullF32 {
+                    n: 4,
+                    full: &full32,
+                },
+                f32_bar,
+            ),
+            (RipsInput::FullF64 { n: 4, full: &full }, (1.0, s)),
+            (cloud(Metric::Euclidean), (1.0, s)),
+            // On the unit square: diagonals 2 (L1) and 1 (L-infinity, no cycle).
+            (cloud(Metric::Manhattan), (1.0, 2.0)),
+            (
+                RipsInput::SparseF32 {
+                    n: 4,
+                    edges: &edges32,
+                },
+                f32_bar,
+            ),
+            (
+                RipsInput::SparseF64 {
+                    n: 4,
+                    edges: &edges,
+                },
+                (1.0, s),
+            ),
+        ] {
+            assert_eq!(input.n_points(), 4);
+            let bars = rips(&input, &o).unwrap();
+            assert_eq!(bars.intervals(0).len(), 4, "{input:?}");
+            let h1: Vec<(f64, f64)> = bars
+                .intervals(1)
+                .iter()
+                .map(|i| (i.birth, i.death))
+                .collect();
+            assert_eq!(h1, vec![bar], "{input:?}");
+        }
+        assert!(
+            rips(&cloud(Metric::Chebyshev), &o)
+                .unwrap()
+                .intervals(1)
+                .is_empty()
+        );
+        assert_eq!(
+            rips_lower_f32(4, &lower32, &o).unwrap(),
+            rips(
+                &RipsInput::LowerF32 {
+                    n: 4,
+                    lower: &lower32
+                },
+                &o
+            )
+            .unwrap()
+        );
+        let bad = [0.0f32, 1.0, 2.0, 0.0];
+        let err = rips(&RipsInput::FullF32 { n: 2, full: &bad }, &o).unwrap_err();
+        assert!(err.to_string().contains("full[1][0]"), "{err}");
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! The `ripser-rs` binary: Ripser-identical output on oracle files, and clean failures
 //! (message with line number on stderr, exit code 1) on bad input.
+#![cfg(feature = "cli")]
 
 use std::io::Write;
 use std::process::{Command, Stdio};

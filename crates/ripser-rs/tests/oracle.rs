@@ -1,9 +1,11 @@
 //! Every Ripser oracle case: our report must equal Ripser's standard output byte for byte, and the
 //! library intervals must equal Ripser's as multisets (at printing precision).
+#![cfg(feature = "cli")]
 
-use ripser_rs::cpp_float::format_g6;
+use ripser_rs::RipsOptions;
 use ripser_rs::input::{InputFormat, parse_input};
 use ripser_rs::report::{ReportSettings, ripser_report};
+use ripser_rs::ripser_printf::format_g6;
 
 const CASES: &[(&str, &str, InputFormat)] = &[
     ("pc_figure8_20", "point_cloud", InputFormat::PointCloud),
@@ -81,7 +83,7 @@ fn run_case(
 #[test]
 fn oracle_outputs_identical() {
     let settings = ReportSettings {
-        dim: 2,
+        options: RipsOptions::new().max_dim(2),
         ..ReportSettings::default()
     };
     for &(name, ext, fmt) in CASES {
@@ -93,8 +95,7 @@ fn oracle_outputs_identical() {
 #[test]
 fn oracle_outputs_identical_with_threads() {
     let settings = ReportSettings {
-        dim: 2,
-        threads: 2,
+        options: RipsOptions::new().max_dim(2).threads(2),
         ..ReportSettings::default()
     };
     for &(name, ext, fmt) in CASES {
@@ -109,8 +110,7 @@ fn oracle_outputs_identical_with_threads() {
 #[test]
 fn oracle_intervals_with_collapse() {
     let settings = ReportSettings {
-        dim: 2,
-        collapse: true,
+        options: RipsOptions::new().max_dim(2).collapse(true),
         ..ReportSettings::default()
     };
     for &(name, ext, fmt) in CASES {

@@ -1,5 +1,6 @@
 //! Parsers never panic: arbitrary bytes and mutated valid inputs through every format (a cheap,
 //! always-on complement to the cargo-fuzz target in `fuzz/`).
+#![cfg(feature = "cli")]
 
 use proptest::prelude::*;
 use ripser_rs::input::{InputFormat, ParsedInput, parse_input};
@@ -25,7 +26,7 @@ fn exercise(bytes: &[u8], dim: usize) {
             };
             if n <= 30 {
                 let s = ReportSettings {
-                    dim,
+                    options: ripser_rs::RipsOptions::new().max_dim(dim),
                     ..ReportSettings::default()
                 };
                 let _ = ripser_report(&p, &s);

@@ -9,6 +9,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use ripser_rs::input::{InputFormat, ParsedInput, parse_input, parse_reader};
+use ripser_rs::RipsOptions;
 use ripser_rs::report::{ReportSettings, ripser_report};
 
 const FORMATS: [InputFormat; 7] = [
@@ -53,19 +54,25 @@ fuzz_target!(|data: &[u8]| {
         return;
     }
     let flags = byte(1);
+    let threshold =
+        (flags & 0x40 != 0).then(|| THRESHOLDS[byte(3) as usize % THRESHOLDS.len()]);
+    let modulus = MODULI[byte(2) as usize % MODULI.len()];
+    let mut options = RipsOptions::new()
+        .max_dim(flags as usize % 3)
+        .modulus(modulus)
+        .threads(1 + usize::from(flags & 0x08 != 0))
+        .collapse(flags & 0x04 != 0)
+        .parallel_collapse(flags & 0x80 != 0);
+    if let Some(t) = threshold {
+        options = options.threshold(f64::from(t));
+    }
     let settings = ReportSettings {
-        dim: flags as usize % 3,
-        threshold: (flags & 0x40 != 0).then(|| THRESHOLDS[byte(3) as usize % THRESHOLDS.len()]),
+        options,
         ratio: RATIOS[(flags as usize >> 4) % RATIOS.len()],
-        modulus: MODULI[byte(2) as usize % MODULI.len()],
-        threads: 1 + usize::from(flags & 0x08 != 0),
-        collapse: flags & 0x04 != 0,
-        parallel_collapse: flags & 0x80 != 0,
-        ..ReportSettings::default()
     };
     let result = ripser_report(&parsed, &settings);
-    let bad_threshold = settings.threshold.is_some_and(|t| t.is_nan() || t < 0.0);
-    let bad_modulus = !matches!(settings.modulus, 2 | 3 | 5 | 7 | 65521);
+    let bad_threshold = threshold.is_some_and(|t| t.is_nan() || t < 0.0);
+    let bad_modulus = !matches!(modulus, 2 | 3 | 5 | 7 | 65521);
     if bad_threshold || bad_modulus {
         assert!(result.is_err(), "invalid option accepted: {settings:?}");
     }

@@ -120,20 +120,25 @@ fn run(args: &Args) -> Result<String, String> {
             ));
         }
     };
+    let mut options = ripser_rs::RipsOptions::new()
+        .max_dim(args.dim)
+        .modulus(args.modulus)
+        .threads(args.threads)
+        .collapse(args.collapse)
+        .parallel_collapse(args.parallel_collapse)
+        .memory_cap_bytes(
+            args.memory_cap_mb
+                .map_or(ripser_rs::DEFAULT_MEMORY_CAP_BYTES, |mb| {
+                    mb.saturating_mul(1 << 20)
+                }),
+        )
+        .dense_storage(dense_storage);
+    if let Some(t) = args.threshold {
+        options = options.threshold(f64::from(t));
+    }
     let settings = ReportSettings {
-        dim: args.dim,
-        threshold: args.threshold,
+        options,
         ratio: args.ratio,
-        modulus: args.modulus,
-        threads: args.threads,
-        collapse: args.collapse,
-        parallel_collapse: args.parallel_collapse,
-        memory_cap_bytes: args
-            .memory_cap_mb
-            .map_or(ripser_rs::DEFAULT_MEMORY_CAP_BYTES, |mb| {
-                mb.saturating_mul(1 << 20)
-            }),
-        dense_storage,
     };
     let (text, bars) = ripser_report(&input, &settings).map_err(|e| e.to_string())?;
     if !args.json {

@@ -1,10 +1,11 @@
-//! Formatting of floating-point values exactly like C++ `std::ostream << x` with the default
-//! flags (`%g` with 6 significant digits), which is how Ripser prints its output.
+//! Ripser's printf formatting: floating-point values printed exactly like C++ `std::ostream << x`
+//! with the default flags (`%g` with 6 significant digits), which is how Ripser prints its output.
+//! Only with the `cli` feature.
 
 /// Formats `x` like C++ iostream's default floating-point output (`printf("%g")`, precision 6).
 ///
 /// ```
-/// use ripser_rs::cpp_float::format_g6;
+/// use ripser_rs::ripser_printf::format_g6;
 /// assert_eq!(format_g6(0.0875938), "0.0875938");
 /// assert_eq!(format_g6(1.0), "1");
 /// assert_eq!(format_g6(1234567.0), "1.23457e+06");
