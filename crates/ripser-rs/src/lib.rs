@@ -80,6 +80,7 @@ mod quaternary_heap;
 #[cfg(feature = "cli")]
 pub mod report;
 mod rips;
+mod rips_input;
 #[cfg(feature = "cli")]
 pub mod ripser_printf;
 mod union_find;
@@ -89,6 +90,7 @@ pub use barcodes::{Barcodes, Cocycle, CocycleEntry, Interval};
 pub use error::RipserError;
 pub use options::{DEFAULT_MEMORY_CAP_BYTES, DenseStorage, MAX_MODULUS, RipsOptions};
 pub use rips::{
-    Metric, RipsInput, enclosing_radius, rips, rips_full, rips_lower_f32, rips_lower_f64,
-    rips_point_cloud, rips_sparse, rips_sparse_f32,
+    enclosing_radius, rips, rips_full, rips_lower_f32, rips_lower_f64, rips_point_cloud,
+    rips_sparse, rips_sparse_f32,
 };
+pub use rips_input::{Metric, RipsInput};

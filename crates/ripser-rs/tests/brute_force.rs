@@ -406,9 +406,10 @@ proptest! {
     }
 }
 
-/// Regression: dimension-1 columns of zero-apparent edges are dropped in the dimension-0 pass, and
-/// the bit matrix of the reduction must still hold those edges (it missed them at first and gave
-/// wrong deaths on tied trajectory matrices, which the small inputs above did not show).
+/// Regression: wrong dimension-1 deaths on tied trajectory matrices (which the small inputs above
+/// did not show) when the zero-apparent edges dropped from the columns in the dimension-0 pass
+/// were also missing from the reduction's bit matrix. Fixed in 83d2999 (the commit that drops
+/// those edges, before it was committed): the bit matrix must still hold them.
 #[test]
 fn apparent_edges_dropped_keep_bit_matrix_complete() {
     use rand::{RngExt, SeedableRng};

@@ -184,8 +184,9 @@ mod tests {
         }
     }
 
-    /// Regression for the capped reduction: a working column of cancelling pairs, whose raw
-    /// entries need four times the cap, is held within it by compaction and keeps its content.
+    /// Regression: under a tight cap the reduction stopped with `ReductionMemoryCap` on working
+    /// columns that were mostly cancelling pairs. Fixed in f15fc16 (compaction near the cap): a
+    /// column whose raw entries need four times the cap is held within it and keeps its content.
     #[test]
     fn heap_of_cancelling_pairs_stays_under_cap() {
         let p = 3;
