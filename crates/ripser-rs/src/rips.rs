@@ -1,5 +1,18 @@
-//! Public entry points: validate the input, pick the threshold, estimate memory, run the engine in
-//! a local thread pool.
+//! The entry point [`rips`]: validate the input ([`RipsInput`]), pick the threshold, estimate the
+//! memory, run the engine in a local thread pool. The older per-shape functions are shorthands for
+//! it.
+//!
+//! Memory: the cap ([`RipsOptions::memory_cap_bytes`]) is enforced twice. Before allocating,
+//! what the run surely allocates (input copy, edge lists; for `max_dim >= 2` also the expected
+//! number of higher simplices) is estimated (`estimate_memory`), and inputs above the cap are
+//! refused with [`RipserError::MemoryCap`]. While the reduction runs, every structure that grows
+//! claims its bytes from a [`MemoryMeter`] (see the `cohomology` module).
+//!
+//! Dense storage: a dense matrix of at most 16 384 points is expanded to full rows (in place,
+//! `4 n^2` bytes in `f32`), so that enumerating the cofacets of a simplex streams its vertices'
+//! rows; [`DenseStorage::Lower`] keeps the lower triangle instead (half the memory, slower).
+//! Thresholded inputs with few edges under the threshold, and every input with the edge
+//! collapse, run on a sparse graph of the edges kept.
 
 use crate::barcodes::Barcodes;
 use crate::binomial::BinomialTable;
@@ -9,143 +22,112 @@ use crate::edge_collapse::collapse_edges;
 use crate::error::RipserError;
 use crate::memory_meter::MemoryMeter;
 use crate::options::{CheckedOptions, DenseStorage, RipsOptions};
+use crate::rips_input::{
+    Metric, RipsInput, check_duplicates, clean_edges, full_to_lower, point_cloud_lower,
+    validate_lower,
+};
 use crate::value::Value;
 
-/// Barcodes of the Vietoris–Rips filtration of a distance matrix given as its lower triangle in
-/// Ripser's order (`d(i, j)` for `i > j` at `i (i - 1) / 2 + j`), computed in `f32` exactly like
-/// Ripser.
+/// Barcodes of the Vietoris–Rips filtration of `input`, in dimensions `0..=max_dim` of
+/// `options`, with the intervals of each dimension in Ripser's order. The one entry point of the
+/// library: every input shape is validated and dispatched here (NaN, infinite and negative
+/// distances and non-finite coordinates are refused with an error naming their index).
+///
+/// ```
+/// use ripser_rs::{RipsInput, RipsOptions, rips};
+/// // Four points on a square of side 1 (diagonals sqrt 2): one H1 class [1, sqrt 2).
+/// let s = 2f64.sqrt();
+/// let lower = [1.0, s, 1.0, 1.0, s, 1.0];
+/// let bars = rips(&RipsInput::LowerF64 { n: 4, lower: &lower }, &RipsOptions::new())?;
+/// assert_eq!(bars.intervals(1).len(), 1);
+/// assert_eq!((bars.intervals(1)[0].birth, bars.intervals(1)[0].death), (1.0, s));
+/// # Ok::<(), ripser_rs::RipserError>(())
+/// ```
+pub fn rips(input: &RipsInput<'_>, options: &RipsOptions) -> Result<Barcodes, RipserError> {
+    let opts = options.check()?;
+    let all_edges = || opts.threshold.unwrap_or(f64::INFINITY);
+    match *input {
+        RipsInput::LowerF32 { n, lower } => run_dense(n, validate_lower(n, lower)?, &opts),
+        RipsInput::LowerF64 { n, lower } => run_dense(n, validate_lower(n, lower)?, &opts),
+        RipsInput::FullF32 { n, full } => run_dense(n, full_to_lower(n, full)?, &opts),
+        RipsInput::FullF64 { n, full } => run_dense(n, full_to_lower(n, full)?, &opts),
+        RipsInput::PointCloud {
+            n_points,
+            ambient_dim,
+            coords,
+            metric,
+        } => {
+            let lower = point_cloud_lower(n_points, ambient_dim, coords, metric)?;
+            run_dense(n_points, lower, &opts)
+        }
+        RipsInput::SparseF32 { n, edges } => {
+            run_sparse(n, clean_edges(n, edges)?, all_edges(), &opts)
+        }
+        RipsInput::SparseF64 { n, edges } => {
+            let mut clean = clean_edges(n, edges)?;
+            check_duplicates(&mut clean)?;
+            run_sparse(n, clean, all_edges(), &opts)
+        }
+    }
+}
+
+/// Shorthand for [`rips`] on [`RipsInput::LowerF32`]: the barcodes of a distance matrix given as
+/// its lower triangle in Ripser's order, computed in `f32` exactly like Ripser.
 pub fn rips_lower_f32(
     n: usize,
     lower: &[f32],
     opts: &RipsOptions,
 ) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    let lower = validate_lower(n, lower)?;
-    run_dense(n, lower, &opts)
+    rips(&RipsInput::LowerF32 { n, lower }, opts)
 }
 
-/// As [`rips_lower_f32`] for `f64` distances; the computation is done in `f64`.
+/// Shorthand for [`rips`] on [`RipsInput::LowerF64`] (kept for a release; prefer [`rips`]).
 pub fn rips_lower_f64(
     n: usize,
     lower: &[f64],
     opts: &RipsOptions,
 ) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    let lower = validate_lower(n, lower)?;
-    run_dense(n, lower, &opts)
+    rips(&RipsInput::LowerF64 { n, lower }, opts)
 }
 
-/// Barcodes of a full symmetric `n x n` distance matrix (row-major). The diagonal is ignored;
-/// the matrix must be exactly symmetric. Computed in `f64`.
+/// Shorthand for [`rips`] on [`RipsInput::FullF64`] (kept for a release; prefer [`rips`]).
 pub fn rips_full(n: usize, full: &[f64], opts: &RipsOptions) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    if n == 0 {
-        return Err(RipserError::EmptyInput);
-    }
-    if full.len()
-        != n.checked_mul(n)
-            .ok_or(RipserError::Shape("n * n overflows".into()))?
-    {
-        return Err(RipserError::Shape(format!(
-            "full matrix has {} entries, expected {n} x {n}",
-            full.len()
-        )));
-    }
-    let mut lower = Vec::with_capacity(n * (n - 1) / 2);
-    for i in 0..n {
-        for j in 0..i {
-            let (a, b) = (full[i * n + j], full[j * n + i]);
-            if a != b && !(a.is_nan() && b.is_nan()) {
-                return Err(RipserError::InvalidValue {
-                    location: format!("full[{i}][{j}]"),
-                    value: format!("{a}"),
-                    reason: "matrix is not symmetric",
-                });
-            }
-            lower.push(a);
-        }
-    }
-    let lower = {
-        let raw = lower;
-        validate_lower(n, &raw)?
-    };
-    run_dense(n, lower, &opts)
+    rips(&RipsInput::FullF64 { n, full }, opts)
 }
 
-/// Barcodes of the Euclidean distances of `n_points` points in `R^ambient_dim`, `coords`
-/// row-major. Distances are computed and the filtration evaluated in `f64`.
+/// Shorthand for [`rips`] on a Euclidean [`RipsInput::PointCloud`] (kept for a release; prefer
+/// [`rips`]).
 pub fn rips_point_cloud(
     n_points: usize,
     ambient_dim: usize,
     coords: &[f64],
     opts: &RipsOptions,
 ) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    if n_points == 0 {
-        return Err(RipserError::EmptyInput);
-    }
-    if coords.len() != n_points.saturating_mul(ambient_dim) {
-        return Err(RipserError::Shape(format!(
-            "{} coordinates for {n_points} points in dimension {ambient_dim}",
-            coords.len()
-        )));
-    }
-    for (k, &c) in coords.iter().enumerate() {
-        if !c.is_finite() {
-            return Err(RipserError::InvalidValue {
-                location: format!(
-                    "points[{}][{}]",
-                    k / ambient_dim.max(1),
-                    k % ambient_dim.max(1)
-                ),
-                value: format!("{c}"),
-                reason: "coordinates must be finite",
-            });
-        }
-    }
-    // The raw distances are dropped once validated (one copy of the matrix in memory).
-    let lower = validate_lower(n_points, &euclidean_lower(n_points, ambient_dim, coords))?;
-    run_dense(n_points, lower, &opts)
+    let input = RipsInput::PointCloud {
+        n_points,
+        ambient_dim,
+        coords,
+        metric: Metric::Euclidean,
+    };
+    rips(&input, opts)
 }
 
-/// Barcodes of a sparse distance graph on `n` vertices: edges `(i, j, d)` with `i != j`
-/// (self-loops are ignored, like Ripser; duplicate edges must agree). Missing edges are absent
-/// from the filtration. Without a threshold, all edges are used. Computed in `f64`.
+/// Shorthand for [`rips`] on [`RipsInput::SparseF64`] (kept for a release; prefer [`rips`]).
 pub fn rips_sparse(
     n: usize,
     edges: &[(usize, usize, f64)],
     opts: &RipsOptions,
 ) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    if n == 0 {
-        return Err(RipserError::EmptyInput);
-    }
-    let mut clean = Vec::with_capacity(edges.len());
-    for (k, &(i, j, d)) in edges.iter().enumerate() {
-        if i >= n || j >= n {
-            return Err(RipserError::Shape(format!(
-                "edge {k} ({i}, {j}) has a vertex >= n = {n}"
-            )));
-        }
-        check_distance(d, || format!("edge {k} ({i}, {j})"))?;
-        if i != j {
-            clean.push((i, j, d + 0.0));
-        }
-    }
-    clean.sort_by_key(|a| (a.0.min(a.1), a.0.max(a.1)));
-    for w in clean.windows(2) {
-        let ka = (w[0].0.min(w[0].1), w[0].0.max(w[0].1));
-        let kb = (w[1].0.min(w[1].1), w[1].0.max(w[1].1));
-        if ka == kb && w[0].2 != w[1].2 {
-            return Err(RipserError::InvalidValue {
-                location: format!("edge ({}, {})", ka.0, ka.1),
-                value: format!("{} and {}", w[0].2, w[1].2),
-                reason: "duplicate edge with different lengths",
-            });
-        }
-    }
-    let thr = opts.threshold.unwrap_or(f64::INFINITY);
-    run_sparse(n, clean, thr, &opts)
+    rips(&RipsInput::SparseF64 { n, edges }, opts)
+}
+
+/// Shorthand for [`rips`] on [`RipsInput::SparseF32`] (kept for a release; prefer [`rips`]).
+pub fn rips_sparse_f32(
+    n: usize,
+    edges: &[(usize, usize, f32)],
+    opts: &RipsOptions,
+) -> Result<Barcodes, RipserError> {
+    rips(&RipsInput::SparseF32 { n, edges }, opts)
 }
 
 /// Ripser's enclosing radius `min_i max_j d(i, j)` of a lower-triangular matrix (0 for one point).
@@ -166,79 +148,6 @@ pub fn enclosing_radius<T: Copy + PartialOrd + Into<f64>>(n: usize, lower: &[T])
         }
     }
     row_max.into_iter().fold(f64::INFINITY, f64::min)
-}
-
-fn check_distance<F: Fn() -> String>(d: f64, loc: F) -> Result<(), RipserError> {
-    if d.is_nan() {
-        return Err(RipserError::InvalidValue {
-            location: loc(),
-            value: "NaN".into(),
-            reason: "distances must not be NaN",
-        });
-    }
-    if d.is_infinite() {
-        return Err(RipserError::InvalidValue {
-            location: loc(),
-            value: format!("{d}"),
-            reason: "distances must be finite",
-        });
-    }
-    if d < 0.0 {
-        return Err(RipserError::InvalidValue {
-            location: loc(),
-            value: format!("{d}"),
-            reason: "distances must be non-negative",
-        });
-    }
-    Ok(())
-}
-
-/// Checks the length and values of a lower triangle; normalises `-0.0` to `0.0`.
-fn validate_lower<V: Value>(n: usize, lower: &[V]) -> Result<Vec<V>, RipserError> {
-    if n == 0 {
-        return Err(RipserError::EmptyInput);
-    }
-    let expected = (n as u128) * (n as u128 - 1) / 2;
-    if lower.len() as u128 != expected {
-        return Err(RipserError::Shape(format!(
-            "lower triangle of {n} points needs {expected} entries, got {}",
-            lower.len()
-        )));
-    }
-    let mut out = Vec::with_capacity(lower.len());
-    for (k, &d) in lower.iter().enumerate() {
-        check_distance(d.to_f64(), || {
-            let i = row_of(k);
-            format!("lower[{k}] (row {i}, column {})", k - i * (i - 1) / 2)
-        })?;
-        out.push(if d == V::ZERO { V::ZERO } else { d });
-    }
-    Ok(out)
-}
-
-/// Row `i` of lower-triangle position `k` (`i (i - 1) / 2 <= k < i (i + 1) / 2`).
-fn row_of(k: usize) -> usize {
-    let mut i = ((((8 * k + 1) as f64).sqrt() + 1.0) / 2.0) as usize;
-    while i * (i - 1) / 2 > k {
-        i -= 1;
-    }
-    while (i + 1) * i / 2 <= k {
-        i += 1;
-    }
-    i
-}
-
-fn euclidean_lower(n: usize, dim: usize, coords: &[f64]) -> Vec<f64> {
-    let mut lower = Vec::with_capacity(n * (n - 1) / 2);
-    for i in 0..n {
-        let a = &coords[i * dim..(i + 1) * dim];
-        for j in 0..i {
-            let b = &coords[j * dim..(j + 1) * dim];
-            let s: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-            lower.push(s.sqrt());
-        }
-    }
-    lower
 }
 
 fn run_dense<V: Value>(
@@ -442,32 +351,6 @@ impl<V: Value> CollapseInput<V> for SparseGraph<V> {
     }
 }
 
-/// As [`rips_sparse`] with `f32` lengths, computed in `f32` like Ripser's sparse mode.
-pub fn rips_sparse_f32(
-    n: usize,
-    edges: &[(usize, usize, f32)],
-    opts: &RipsOptions,
-) -> Result<Barcodes, RipserError> {
-    let opts = opts.check()?;
-    if n == 0 {
-        return Err(RipserError::EmptyInput);
-    }
-    let mut clean = Vec::with_capacity(edges.len());
-    for (k, &(i, j, d)) in edges.iter().enumerate() {
-        if i >= n || j >= n {
-            return Err(RipserError::Shape(format!(
-                "edge {k} ({i}, {j}) has a vertex >= n = {n}"
-            )));
-        }
-        check_distance(f64::from(d), || format!("edge {k} ({i}, {j})"))?;
-        if i != j {
-            clean.push((i, j, d + 0.0));
-        }
-    }
-    let thr = opts.threshold.unwrap_or(f64::INFINITY);
-    run_sparse(n, clean, thr, &opts)
-}
-
 fn run_sparse<V: Value>(
     n: usize,
     edges: Vec<(usize, usize, V)>,
@@ -532,6 +415,7 @@ fn check_memory(n: usize, m: usize, opts: &CheckedOptions, base: u64) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rips_input::row_of;
 
     #[test]
     fn row_of_matches() {
@@ -617,6 +501,112 @@ mod tests {
         );
     }
 
+    /// Every [`RipsInput`] variant through [`rips`]: the square with diagonals in each shape,
+    /// and the shorthands give what `rips` gives.
+    #[test]
+    fn rips_dispatches_every_input() {
+        let s = 2f64.sqrt();
+        let lower = [1.0, s, 1.0, 1.0, s, 1.0];
+        let lower32 = lower.map(|d| d as f32);
+        let mut full = vec![0.0; 16];
+        let mut k = 0;
+        for i in 0..4 {
+            for j in 0..i {
+                full[i * 4 + j] = lower[k];
+                full[j * 4 + i] = lower[k];
+                k += 1;
+            }
+        }
+        let full32: Vec<f32> = full.iter().map(|&d| d as f32).collect();
+        let pts = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
+        let edges: Vec<(usize, usize, f64)> = (0..4)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .zip(lower)
+            .map(|((i, j), d)| (i, j, d))
+            .collect();
+        let edges32: Vec<(usize, usize, f32)> =
+            edges.iter().map(|&(i, j, d)| (i, j, d as f32)).collect();
+        let o = RipsOptions::new();
+        let cloud = |metric| RipsInput::PointCloud {
+            n_points: 4,
+            ambient_dim: 2,
+            coords: &pts,
+            metric,
+        };
+        let f32_bar = (1.0, f64::from(s as f32));
+        for (input, bar) in [
+            (
+                RipsInput::LowerF32 {
+                    n: 4,
+                    lower: &lower32,
+                },
+                f32_bar,
+            ),
+            (
+                RipsInput::LowerF64 {
+                    n: 4,
+                    lower: &lower,
+                },
+                (1.0, s),
+            ),
+            (
+                RipsInput::FullF32 {
+                    n: 4,
+                    full: &full32,
+                },
+                f32_bar,
+            ),
+            (RipsInput::FullF64 { n: 4, full: &full }, (1.0, s)),
+            (cloud(Metric::Euclidean), (1.0, s)),
+            // On the unit square: diagonals 2 (L1) and 1 (L-infinity, no cycle).
+            (cloud(Metric::Manhattan), (1.0, 2.0)),
+            (
+                RipsInput::SparseF32 {
+                    n: 4,
+                    edges: &edges32,
+                },
+                f32_bar,
+            ),
+            (
+                RipsInput::SparseF64 {
+                    n: 4,
+                    edges: &edges,
+                },
+                (1.0, s),
+            ),
+        ] {
+            assert_eq!(input.n_points(), 4);
+            let bars = rips(&input, &o).unwrap();
+            assert_eq!(bars.intervals(0).len(), 4, "{input:?}");
+            let h1: Vec<(f64, f64)> = bars
+                .intervals(1)
+                .iter()
+                .map(|i| (i.birth, i.death))
+                .collect();
+            assert_eq!(h1, vec![bar], "{input:?}");
+        }
+        assert!(
+            rips(&cloud(Metric::Chebyshev), &o)
+                .unwrap()
+                .intervals(1)
+                .is_empty()
+        );
+        assert_eq!(
+            rips_lower_f32(4, &lower32, &o).unwrap(),
+            rips(
+                &RipsInput::LowerF32 {
+                    n: 4,
+                    lower: &lower32
+                },
+                &o
+            )
+            .unwrap()
+        );
+        let bad = [0.0f32, 1.0, 2.0, 0.0];
+        let err = rips(&RipsInput::FullF32 { n: 2, full: &bad }, &o).unwrap_err();
+        assert!(err.to_string().contains("full[1][0]"), "{err}");
+    }
+
     #[test]
     fn enclosing_radius_simple() {
         // Points 0, 1, 3 on a line: rows max 3, 2, 3 -> 2.
@@ -634,9 +624,10 @@ mod tests {
             .collect()
     }
 
-    /// Regression: the up-front estimate fits the cap, but the reduction's working columns and
-    /// stored reduction columns outgrow it (a 4900-segment trajectory matrix reached 18 GB under a
-    /// 16 GiB cap). The runtime guard must stop with an error, for every thread count.
+    /// Regression: a 4900-segment trajectory matrix reached 18 GB under a 16 GiB cap (the
+    /// up-front estimate fitted the cap; the reduction's working columns and stored reduction
+    /// columns outgrew it). Fixed in 0f25052 (the runtime memory guard, `ReductionMemoryCap`):
+    /// the guard must stop with an error, for every thread count.
     #[test]
     fn memory_cap_counts_reduction_columns() {
         let n = 160;
@@ -813,8 +804,8 @@ mod tests {
     }
 
     /// Tied inputs make columns of one parallel block end on the same pivot; the conflicting
-    /// columns continue from their first-pass state. Barcodes and cocycles must equal the
-    /// sequential ones for every thread count.
+    /// columns are redone (aa47e53, after 3882296 had them continue from their first-pass state).
+    /// Barcodes and cocycles must equal the sequential ones for every thread count.
     #[test]
     fn threads_give_identical_cocycles_on_ties() {
         for (n, levels, dim) in [(120usize, 20u32, 1usize), (40, 5, 2)] {
