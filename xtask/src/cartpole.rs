@@ -64,7 +64,13 @@ fn run_set(
         )?,
     )?;
     let opts = family.cluster_options(ds.len()).threads(params.threads);
-    let clustering = cluster_family(family, &ds, FeatureSpace::Family, &opts, &mut |_| {})?;
+    let clustering = cluster_family(
+        family,
+        &ds,
+        FeatureSpace::Family,
+        &opts,
+        &mut homology_cluster::NoClusterObserver,
+    )?;
     let Some(report) = clustering.report.clone() else {
         bail!("{name}: the clustering kept no report");
     };
@@ -255,7 +261,7 @@ pub fn run(args: &crate::Flags) -> Result<()> {
             &random.ds,
             FeatureSpace::Family,
             &opts,
-            &mut |_| {},
+            &mut homology_cluster::NoClusterObserver,
         )?;
         sweep.push(json!({
             "velocity_scale": s,

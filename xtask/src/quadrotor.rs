@@ -77,7 +77,7 @@ type StateSpace = (&'static str, Preprocess);
 pub struct Bar(pub indicatif::ProgressBar);
 
 impl memory_of_motion::Progress for Bar {
-    fn advance(&self, done: usize, total: usize) {
+    fn observe(&self, done: usize, total: usize) {
         self.0.set_length(total as u64);
         self.0.set_position(done as u64);
     }
@@ -152,7 +152,13 @@ pub fn run(flags: &Flags) -> Result<()> {
         eprintln!(
             "clustering in {name} (filtration on every {stride}th trajectory, every 2nd knot)..."
         );
-        let c = cluster_family(&family, &ds, FeatureSpace::Family, &opts, &mut |_| {})?;
+        let c = cluster_family(
+            &family,
+            &ds,
+            FeatureSpace::Family,
+            &opts,
+            &mut homology_cluster::NoClusterObserver,
+        )?;
         let Some(r) = c.report.as_ref() else {
             bail!("{name}: the clustering kept no report");
         };

@@ -146,8 +146,8 @@ fn dataset_and_labels(o: &Options, family: &dyn ProblemFamily) -> Result<(Datase
 struct TrainLog;
 
 impl moe::TrainObserver for TrainLog {
-    fn on_epoch(&mut self, _info: &moe::EpochInfo<'_>) {}
-    fn on_end(&mut self, model: &str, report: &moe::TrainReport) {
+    fn observe(&mut self, _info: &moe::EpochInfo<'_>) {}
+    fn observe_final(&mut self, model: &str, report: &moe::TrainReport) {
         eprintln!(
             "  trained {model}: {} epochs, best loss {:.4e}",
             report.epochs_run, report.best_loss

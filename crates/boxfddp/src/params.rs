@@ -200,6 +200,12 @@ impl SolverParams {
 pub struct ValidParams(SolverParams);
 
 impl ValidParams {
+    /// Crocoddyl's defaults for `variant` ([`SolverParams::new`]), valid by construction (a test checks each
+    /// variant's against [`SolverParams::check`]).
+    pub fn defaults(variant: Variant) -> Self {
+        Self(SolverParams::new(variant))
+    }
+
     /// The checked parameters.
     pub fn get(&self) -> &SolverParams {
         &self.0
@@ -210,5 +216,22 @@ impl std::ops::Deref for ValidParams {
     type Target = SolverParams;
     fn deref(&self) -> &SolverParams {
         &self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_of_every_variant_pass_the_check() {
+        for v in [
+            Variant::Ddp,
+            Variant::Fddp,
+            Variant::BoxDdp,
+            Variant::BoxFddp,
+        ] {
+            assert_eq!(SolverParams::new(v).check(), Ok(ValidParams::defaults(v)));
+        }
     }
 }

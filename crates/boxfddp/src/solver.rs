@@ -39,11 +39,7 @@ impl BoxFddp {
 
     /// A solver of `variant` with Crocoddyl's default parameters (and `max_iter = 1000`).
     pub fn with_defaults(variant: Variant) -> Self {
-        // Defaults are valid by construction; `check` cannot fail on them.
-        match SolverParams::new(variant).check() {
-            Ok(p) => Self::new(p),
-            Err(_) => unreachable!("default parameters are valid"),
-        }
+        Self::new(ValidParams::defaults(variant))
     }
 
     /// The parameters.
@@ -94,8 +90,10 @@ impl Solver for BoxFddp {
         // Gains start at zero, as in a freshly allocated Crocoddyl solver.
         ws.k.iter_mut().for_each(|k| k.fill(0.0));
         ws.gain.iter_mut().for_each(|k| k.fill(0.0));
+        observer.observe_init(problem);
         let solution = run(problem, &self.params, &mut ws, guess.is_feasible, observer);
         self.ws = Some(ws);
+        observer.observe_final(&solution);
         Ok(solution)
     }
 }

@@ -160,3 +160,39 @@ fn box_variants_respect_the_bounds() {
         );
     }
 }
+
+/// Counts the hooks of the observer protocol.
+#[derive(Default)]
+struct Hooks {
+    init: usize,
+    iterations: usize,
+    finals: Vec<(usize, f64)>,
+}
+
+impl Observer for Hooks {
+    fn observe_init(&mut self, problem: &Problem) {
+        assert_eq!(self.iterations, 0, "init comes first");
+        assert_eq!(problem.horizon(), 49);
+        self.init += 1;
+    }
+    fn observe(&mut self, _info: &IterationInfo) {
+        assert_eq!(self.init, 1);
+        self.iterations += 1;
+    }
+    fn observe_final(&mut self, solution: &Solution) {
+        self.finals.push((solution.iterations, solution.cost));
+    }
+}
+
+#[test]
+fn observers_hear_the_start_every_iteration_and_the_end_once() {
+    let x0 = DVector::from_row_slice(&[0.3, -2.5, 0.2, 1.2]);
+    let problem = paper_cartpole_problem(x0, &CartpoleTask::default()).unwrap();
+    let guess = InitialGuess::cold(&problem, &DVector::zeros(1)).unwrap();
+    let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+    let mut hooks = Hooks::default();
+    let s = solver.solve(&problem, &guess, &mut hooks).unwrap();
+    assert_eq!(hooks.init, 1);
+    assert_eq!(hooks.iterations, s.iterations);
+    assert_eq!(hooks.finals, vec![(s.iterations, s.cost)]);
+}

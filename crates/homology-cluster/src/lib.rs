@@ -34,8 +34,8 @@ pub use error::HomologyClusterError;
 pub use filtration::filtration_subset;
 pub use half_life::{HalfLifeOptions, HalfLifeResult, half_life};
 pub use pipeline::{
-    ClusterOptions, ClusterReport, MemoryEstimate, Step, Timings, cluster_trajectories,
-    cluster_trajectories_observed, memory_estimate,
+    ClusterObserver, ClusterOptions, ClusterReport, MemoryEstimate, NoClusterObserver, Step,
+    Timings, cluster_trajectories, cluster_trajectories_observed, memory_estimate,
 };
 #[cfg(feature = "plots")]
 pub use plots::{plot_barcode, plot_persistence_diagram, plot_trajectories, register_plot_font};

@@ -215,7 +215,7 @@ pub fn cluster_trajectories(
     t: &Trajectories<'_>,
     opts: &ClusterOptions,
 ) -> Result<ClusterReport, HomologyClusterError> {
-    cluster_trajectories_observed(t, opts, &mut |_| {})
+    cluster_trajectories_observed(t, opts, &mut NoClusterObserver)
 }
 
 /// The steps of [`cluster_trajectories`], announced to the observer of [`cluster_trajectories_observed`] as
@@ -264,17 +264,49 @@ impl std::fmt::Display for Step {
     }
 }
 
-/// As [`cluster_trajectories`], calling `on_step` as each [`Step`] starts (for progress displays).
+/// Receives a clustering's progress, in the shape of the project's other observers (the solver's
+/// `ocp_core::Observer`, training's `moe::TrainObserver`): `observe_init` with the number of trajectories,
+/// `observe` as each [`Step`] starts, `observe_final` with the report. A closure `FnMut(Step)` is an observer
+/// of the steps.
+pub trait ClusterObserver {
+    /// Called once before the work.
+    fn observe_init(&mut self, n_trajectories: usize) {
+        let _ = n_trajectories;
+    }
+    /// Called as each step starts.
+    fn observe(&mut self, step: Step);
+    /// Called once with the result.
+    fn observe_final(&mut self, report: &ClusterReport) {
+        let _ = report;
+    }
+}
+
+impl<F: FnMut(Step)> ClusterObserver for F {
+    fn observe(&mut self, step: Step) {
+        self(step);
+    }
+}
+
+/// Observes nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoClusterObserver;
+
+impl ClusterObserver for NoClusterObserver {
+    fn observe(&mut self, _step: Step) {}
+}
+
+/// As [`cluster_trajectories`], telling `observer` as each [`Step`] starts (for progress displays).
 pub fn cluster_trajectories_observed(
     t: &Trajectories<'_>,
     opts: &ClusterOptions,
-    on_step: &mut dyn FnMut(Step),
+    observer: &mut dyn ClusterObserver,
 ) -> Result<ClusterReport, HomologyClusterError> {
     let start = Instant::now();
     let mut timings = Timings::default();
     let mut warnings = Vec::new();
     opts.check()?;
-    on_step(Step::Preprocess);
+    observer.observe_init(t.n_trajectories());
+    observer.observe(Step::Preprocess);
 
     // Preprocessing.
     let pre = &opts.preprocess;
@@ -315,7 +347,7 @@ pub fn cluster_trajectories_observed(
 
     // Segment matrix of the subset and its persistent homology.
     let t0 = Instant::now();
-    on_step(Step::SegmentMatrix {
+    observer.observe(Step::SegmentMatrix {
         n_segments: subset.total_segments(),
     });
     let seg = segment_distance_matrix::<f32>(&subset, &dist_opts_for(&subset))?;
@@ -323,7 +355,7 @@ pub fn cluster_trajectories_observed(
     let t0 = Instant::now();
     // Edge collapse (Boissonnat-Pritam, on by default) keeps the barcode and makes trajectory matrices, whose
     // zero-length cliques defeat Ripser's apparent pairs, an order of magnitude cheaper.
-    on_step(Step::Persistence {
+    observer.observe(Step::Persistence {
         n_segments: seg.n(),
     });
     let mut rips = ripser_rs::RipsOptions::new()
@@ -366,19 +398,19 @@ pub fn cluster_trajectories_observed(
 
     // Labels for all trajectories.
     let t0 = Instant::now();
-    on_step(Step::Pairwise {
+    observer.observe(Step::Pairwise {
         n_trajectories: all.n_polylines(),
     });
     let pairwise = pairwise_trajectory_distances(&all, &dist_opts_for(&all))?;
     timings.pairwise_s = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
-    on_step(Step::Linkage);
+    observer.observe(Step::Linkage);
     let sl = single_linkage(&pairwise, hl.num_clusters)?;
     timings.linkage_s = t0.elapsed().as_secs_f64();
     warnings.extend(sl.warnings.iter().cloned());
     timings.total_s = start.elapsed().as_secs_f64();
 
-    Ok(ClusterReport {
+    let report = ClusterReport {
         num_clusters: sl.num_clusters,
         labels: sl.labels,
         h1,
@@ -393,7 +425,9 @@ pub fn cluster_trajectories_observed(
         joined_end_pairs: joins.end_pairs,
         timings,
         warnings,
-    })
+    };
+    observer.observe_final(&report);
+    Ok(report)
 }
 
 /// Memory the matrices of [`cluster_trajectories`] will need, estimated from the sizes alone (before any

@@ -228,8 +228,10 @@ fn observer_sees_every_step_in_order() {
     let (data, _) = disk_dataset(n, t, 2, 0.0);
     let traj = Trajectories::new(&data, n, t, 2).unwrap();
     let mut steps = Vec::new();
-    cluster_trajectories_observed(&traj, &ClusterOptions::default(), &mut |s| steps.push(s))
-        .unwrap();
+    cluster_trajectories_observed(&traj, &ClusterOptions::default(), &mut |s: Step| {
+        steps.push(s)
+    })
+    .unwrap();
     assert_eq!(
         steps,
         vec![

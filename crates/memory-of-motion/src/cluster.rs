@@ -3,7 +3,10 @@
 
 use std::path::Path;
 
-use homology_cluster::{ClusterOptions, ClusterReport, Step, cluster_trajectories_observed};
+use homology_cluster::{
+    ClusterObserver, ClusterOptions, ClusterReport, NoClusterObserver,
+    cluster_trajectories_observed,
+};
 use serde::{Deserialize, Serialize};
 use traj_distance::Trajectories;
 
@@ -137,7 +140,7 @@ pub fn features_of(
     }
 }
 
-/// Clusters trajectories given as features (`n x knots x n_dims`) with `options`, reporting each step.
+/// Clusters trajectories given as features (`n x knots x n_dims`) with `options`, telling `observer`.
 ///
 /// # Errors
 /// [`MomError::Cluster`] from the pipeline; [`MomError::ShapeMismatch`] for features of the wrong size.
@@ -146,10 +149,10 @@ pub fn cluster_features(
     n_trajectories: usize,
     knots: usize,
     options: &ClusterOptions,
-    on_step: &mut dyn FnMut(Step),
+    observer: &mut dyn ClusterObserver,
 ) -> Result<Clustering, MomError> {
     let t = Trajectories::new(&features.data, n_trajectories, knots, features.n_dims)?;
-    let report = cluster_trajectories_observed(&t, options, on_step)?;
+    let report = cluster_trajectories_observed(&t, options, observer)?;
     Ok(Clustering::from_report(
         report,
         features.description.clone(),
@@ -166,7 +169,7 @@ pub fn cluster_family(
     dataset: &Dataset,
     space: FeatureSpace,
     options: &ClusterOptions,
-    on_step: &mut dyn FnMut(Step),
+    observer: &mut dyn ClusterObserver,
 ) -> Result<Clustering, MomError> {
     if dataset.len() < 2 {
         return Err(MomError::TooFewSolutions {
@@ -176,7 +179,7 @@ pub fn cluster_family(
         });
     }
     let features = features_of(family, dataset, space)?;
-    cluster_features(&features, dataset.len(), dataset.knots(), options, on_step)
+    cluster_features(&features, dataset.len(), dataset.knots(), options, observer)
 }
 
 /// Clusters `dataset` in its family's feature space (the family looked up in [`Registry::builtin`] with the
@@ -205,7 +208,7 @@ pub fn cluster(dataset: &Dataset, options: &ClusterOptions) -> Result<Clustering
         dataset,
         FeatureSpace::Family,
         options,
-        &mut |_| {},
+        &mut NoClusterObserver,
     )
 }
 

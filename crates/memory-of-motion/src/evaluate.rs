@@ -407,6 +407,7 @@ pub fn evaluate(
     let t = Instant::now();
     let done = AtomicUsize::new(0);
     let total = starts.len();
+    progress.observe_init(total);
     let results: Vec<Result<StartRecord, MomError>> = pool.install(|| {
         starts
             .par_iter()
@@ -422,7 +423,7 @@ pub fn evaluate(
                                 .map(|(r, _)| r)
                         })
                         .collect::<Result<Vec<_>, _>>()?;
-                    progress.advance(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                    progress.observe(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                     Ok(StartRecord {
                         x0: x0.clone(),
                         runs,
@@ -431,6 +432,7 @@ pub fn evaluate(
             )
             .collect()
     });
+    progress.observe_final(total);
     let records: Vec<StartRecord> = results.into_iter().collect::<Result<_, _>>()?;
     let seconds = t.elapsed().as_secs_f64();
     Ok(summarise_records(family, records, opts, seconds))

@@ -47,10 +47,20 @@ impl Default for GenerationParams {
     }
 }
 
-/// Receives progress: called after each start is finished with `(done, total)`.
+/// Receives the progress of a long computation over items (dataset generation over starts, the evaluation
+/// over test starts), from its worker threads: the same shape as the solver's [`ocp_core::Observer`]
+/// (`observe_init`, `observe`, `observe_final`), by shared reference because workers call it concurrently.
 pub trait Progress: Sync {
-    /// A start is done.
-    fn advance(&self, done: usize, total: usize);
+    /// Called once before the work, with the number of items.
+    fn observe_init(&self, total: usize) {
+        let _ = total;
+    }
+    /// Called after each item is finished, with how many are done.
+    fn observe(&self, done: usize, total: usize);
+    /// Called once when every item is done.
+    fn observe_final(&self, total: usize) {
+        let _ = total;
+    }
 }
 
 /// Reports nothing.
@@ -58,7 +68,7 @@ pub trait Progress: Sync {
 pub struct NoProgress;
 
 impl Progress for NoProgress {
-    fn advance(&self, _done: usize, _total: usize) {}
+    fn observe(&self, _done: usize, _total: usize) {}
 }
 
 struct StartResult {
@@ -134,17 +144,19 @@ pub fn generate(
         })?;
     let done = AtomicUsize::new(0);
     let total = starts.len();
+    progress.observe_init(total);
     let results: Vec<Result<StartResult, MomError>> = pool.install(|| {
         starts
             .into_par_iter()
             .enumerate()
             .map(|(i, x0)| {
                 let r = solve_start(family, params, i, x0);
-                progress.advance(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                progress.observe(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 r
             })
             .collect()
     });
+    progress.observe_final(total);
     let probe =
         family.problem(&family.sample_start(&mut ChaCha8Rng::seed_from_u64(params.seed)))?;
     let (nx, nu, horizon) = (probe.nx(), probe.nu(), probe.horizon());

@@ -22,7 +22,7 @@
 //! let clustering = cluster(&ds, &family.cluster_options(ds.len()))?;
 //! assert_eq!(clustering.num_clusters, 2); // swinging left or right
 //! let ds = ds.with_clustering(clustering)?;
-//! let model = WarmStartModel::train(&ds, &family, &WarmStartParams::default(), &mut moe::NoObserver)?;
+//! let model = WarmStartModel::train(&ds, &family, &WarmStartParams::default(), &mut moe::NoTrainObserver)?;
 //! let opts = EvaluationOptions { methods: vec![Method::Cold, Method::Moe], ..EvaluationOptions::default() };
 //! let report = evaluate(&family, &model, &test_starts(&family, 4, 1), &opts, &NoProgress)?;
 //! let moe = report.summary(Method::Moe).expect("evaluated");

@@ -177,7 +177,7 @@ fn a_model_of_another_system_is_refused() {
         &labels,
         &[0.0],
         &memory_of_motion::WarmStartParams::default(),
-        &mut moe::NoObserver,
+        &mut moe::NoTrainObserver,
     )
     .unwrap();
     let path = dir.join("m.mom");

@@ -124,3 +124,101 @@ fn bad_generation_parameters_are_errors() {
     params.threads = 0;
     assert!(generate(&CartpoleFamily::random_starts(), &params, &NoProgress).is_err());
 }
+
+/// A version-1 file, written by `mom generate cartpole --zero-start --starts 4 --per-start 1 --seed 3
+/// --threads 1` before datasets recorded their family's settings and clustering (commit 4c76f53).
+const V1_FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/zero_start_v1.momd");
+
+#[test]
+fn version_1_files_read_as_unclustered_datasets_with_the_same_solutions() {
+    let v1 = dataset_file::load(std::path::Path::new(V1_FILE)).unwrap();
+    assert_eq!(v1.family, "paper-cartpole");
+    assert!(v1.family_settings.is_empty());
+    assert!(v1.clustering.is_none() && v1.labels().is_none());
+    assert_eq!(v1.len(), 4);
+    // Today's generation with the same seed gives the same solutions, bit for bit.
+    let params = GenerationParams {
+        n_starts: 4,
+        solutions_per_start: 1,
+        max_attempts_per_start: 100,
+        max_iter: 1000,
+        seed: 3,
+        threads: 1,
+    };
+    let now = generate(&CartpoleFamily::zero_start(), &params, &NoProgress).unwrap();
+    assert_eq!(now.states, v1.states);
+    assert_eq!(now.controls, v1.controls);
+    assert_eq!(now.costs, v1.costs);
+    assert_eq!(now.iterations, v1.iterations);
+    assert_eq!(now.description, v1.description);
+    // Written again it is a version-2 file that reads back equal.
+    let dir = std::env::temp_dir().join(format!("mom-v1-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("v2.momd");
+    dataset_file::save(&p, &v1).unwrap();
+    let bytes = std::fs::read(&p).unwrap();
+    assert_eq!(
+        &bytes[8..12],
+        &dataset_file::DATASET_FORMAT_VERSION.to_le_bytes()
+    );
+    assert_eq!(dataset_file::load(&p).unwrap(), v1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_clustered_dataset_keeps_its_classes_through_the_file() {
+    let family = CartpoleFamily::zero_start();
+    let params = GenerationParams {
+        n_starts: 10,
+        seed: 0,
+        threads: 2,
+        ..GenerationParams::default()
+    };
+    let ds = generate(&family, &params, &NoProgress).unwrap();
+    let opts = memory_of_motion::ProblemFamily::cluster_options(&family, ds.len());
+    let c = memory_of_motion::cluster(&ds, &opts).unwrap();
+    assert_eq!(c.options, opts);
+    assert!(c.features.contains("SO(2)"));
+    let ds = ds.with_clustering(c.clone()).unwrap();
+    let bytes = dataset_file::encode(&ds).unwrap();
+    let back = dataset_file::decode(std::path::Path::new("mem"), &bytes).unwrap();
+    let got = back.clustering.as_ref().unwrap();
+    assert_eq!(got.labels, c.labels);
+    assert_eq!(got.h1, c.h1);
+    assert_eq!(got.options, c.options);
+    assert!(got.report.is_none(), "the run's report is not stored");
+    // The registry rebuilds the zero-start family from the recorded settings.
+    let f = memory_of_motion::Registry::builtin()
+        .family_of(&back)
+        .unwrap();
+    assert_eq!(
+        f.settings().unwrap(),
+        memory_of_motion::ProblemFamily::settings(&family).unwrap()
+    );
+    // Labels that do not fit are refused.
+    let mut wrong = c;
+    wrong.labels.pop();
+    assert!(matches!(
+        back.with_clustering(wrong),
+        Err(MomError::LabelCount { .. })
+    ));
+}
+
+#[test]
+fn an_unknown_family_is_refused_by_name() {
+    let mut ds = small(1, 1);
+    ds.family = "humanoid-reach".into();
+    let bytes = dataset_file::encode(&ds).unwrap();
+    let back = dataset_file::decode(std::path::Path::new("mem"), &bytes).unwrap();
+    let e = memory_of_motion::Registry::builtin()
+        .family_of(&back)
+        .unwrap_err();
+    assert!(matches!(e, MomError::UnknownFamily { ref name, .. } if name == "humanoid-reach"));
+    assert!(e.to_string().contains("paper-cartpole"), "{e}");
+    ds.family = "paper-cartpole".into();
+    ds.family_settings = "{\"start_box\": 3}".into();
+    let e = memory_of_motion::Registry::builtin()
+        .family_of(&ds)
+        .unwrap_err();
+    assert!(matches!(e, MomError::BadSettings { .. }), "{e}");
+}

@@ -9,7 +9,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use moe::{GatingNetwork, KnnParams, Matrix, MlpParams, NoObserver};
+use moe::{GatingNetwork, KnnParams, Matrix, MlpParams, NoTrainObserver};
 
 const N: usize = 5000;
 const D: usize = 12;
@@ -63,7 +63,7 @@ fn bench(c: &mut Criterion) {
         .check()
         .unwrap();
     g.bench_function("gate_12-100-6_b64", |b| {
-        b.iter(|| black_box(GatingNetwork::fit(&gp, &x, &labels, 6, &mut NoObserver).unwrap()))
+        b.iter(|| black_box(GatingNetwork::fit(&gp, &x, &labels, 6, &mut NoTrainObserver).unwrap()))
     });
     g.finish();
     // KNN "training" is the choice of k on a 20% split: 1000 queries against 4000 samples.

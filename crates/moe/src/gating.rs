@@ -145,7 +145,7 @@ pub(crate) fn argmax(v: &[f64]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::train::{MlpParams, NoObserver};
+    use crate::train::{MlpParams, NoTrainObserver};
 
     #[test]
     fn learns_a_linear_boundary() {
@@ -167,7 +167,7 @@ mod tests {
             .learning_rate(1e-2)
             .max_epochs(100);
         let gate =
-            GatingNetwork::fit(&p.check().unwrap(), &x, &labels, 2, &mut NoObserver).unwrap();
+            GatingNetwork::fit(&p.check().unwrap(), &x, &labels, 2, &mut NoTrainObserver).unwrap();
         let correct = rows
             .iter()
             .zip(&labels)

@@ -47,7 +47,7 @@
 //!
 //! let expert = MlpParams::expert().max_epochs(100).learning_rate(1e-2).check()?;
 //! let gate = MlpParams::gating().max_epochs(100).learning_rate(1e-2).check()?;
-//! let model = MixtureOfExperts::fit(&x, &y, &labels, &expert, &gate, &mut moe::NoObserver)?;
+//! let model = MixtureOfExperts::fit(&x, &y, &labels, &expert, &gate, &mut moe::NoTrainObserver)?;
 //!
 //! let y_hat = model.predict(&[0.5])?;
 //! assert!((y_hat[0] - 4.5).abs() < 0.2, "{y_hat:?}");
@@ -86,5 +86,5 @@ pub use param_budget::{hidden_width_for_budget, mixture_param_count, mlp_param_c
 pub use regressor::{ConcatRegressor, Regressor};
 pub use standardize::Standardizer;
 pub use train::{
-    EpochInfo, MlpParams, NoObserver, TrainObserver, TrainReport, TrainStart, ValidMlpParams,
+    EpochInfo, MlpParams, NoTrainObserver, TrainObserver, TrainReport, TrainStart, ValidMlpParams,
 };

@@ -8,7 +8,7 @@ use crate::mlp::{Mlp, MlpWorkspace};
 use crate::regressor::{Regressor, check_input};
 use crate::standardize::Standardizer;
 use crate::train::{
-    NoObserver, Targets, TrainObserver, TrainReport, ValidMlpParams, train_network,
+    NoTrainObserver, Targets, TrainObserver, TrainReport, ValidMlpParams, train_network,
 };
 
 /// Rows per forward pass in batched prediction.
@@ -31,7 +31,7 @@ impl ValidMlpParams {
     /// [`MoeError::TooFewSamples`] if the validation split leaves no training data,
     /// [`MoeError::Diverged`] if the loss becomes non-finite.
     pub fn fit(&self, x: &Matrix, y: &Matrix) -> Result<MlpRegressor, MoeError> {
-        self.fit_observed(x, y, "mlp", &mut NoObserver)
+        self.fit_observed(x, y, "mlp", &mut NoTrainObserver)
     }
 
     /// As [`Self::fit`], reporting progress under the name `model` to `observer`.

@@ -59,26 +59,26 @@ pub struct EpochInfo<'a> {
 }
 
 /// Receives training progress (e.g. to drive a progress bar). All methods but
-/// [`Self::on_epoch`] have empty defaults; closures `FnMut(&EpochInfo)` are observers too.
+/// [`Self::observe`] have empty defaults; closures `FnMut(&EpochInfo)` are observers too.
 pub trait TrainObserver {
     /// Called once before the first epoch of each model.
-    fn on_start(&mut self, _info: &TrainStart<'_>) {}
+    fn observe_init(&mut self, _info: &TrainStart<'_>) {}
     /// Called after every epoch.
-    fn on_epoch(&mut self, info: &EpochInfo<'_>);
+    fn observe(&mut self, info: &EpochInfo<'_>);
     /// Called once when a model's training ends.
-    fn on_end(&mut self, _model: &str, _report: &TrainReport) {}
+    fn observe_final(&mut self, _model: &str, _report: &TrainReport) {}
 }
 
 /// An observer that ignores everything.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct NoObserver;
+pub struct NoTrainObserver;
 
-impl TrainObserver for NoObserver {
-    fn on_epoch(&mut self, _info: &EpochInfo<'_>) {}
+impl TrainObserver for NoTrainObserver {
+    fn observe(&mut self, _info: &EpochInfo<'_>) {}
 }
 
 impl<F: FnMut(&EpochInfo<'_>)> TrainObserver for F {
-    fn on_epoch(&mut self, info: &EpochInfo<'_>) {
+    fn observe(&mut self, info: &EpochInfo<'_>) {
         self(info)
     }
 }
@@ -446,7 +446,7 @@ pub(crate) fn train_network(
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     rng.set_stream(SHUFFLE_STREAM);
 
-    observer.on_start(&TrainStart {
+    observer.observe_init(&TrainStart {
         model: name,
         n_train,
         n_val,
@@ -512,7 +512,7 @@ pub(crate) fn train_network(
         } else {
             since_best += 1;
         }
-        observer.on_epoch(&EpochInfo {
+        observer.observe(&EpochInfo {
             model: name,
             epoch,
             max_epochs: p.max_epochs,
@@ -537,7 +537,7 @@ pub(crate) fn train_network(
         n_train,
         n_val,
     };
-    observer.on_end(name, &report);
+    observer.observe_final(name, &report);
     Ok((mlp, report))
 }
 

@@ -2,7 +2,7 @@
 //! best weights.
 
 use moe::{
-    EpochInfo, GatingNetwork, Matrix, MixtureOfExperts, MlpParams, NoObserver, Regressor,
+    EpochInfo, GatingNetwork, Matrix, MixtureOfExperts, MlpParams, NoTrainObserver, Regressor,
     TrainObserver, TrainReport, TrainStart,
 };
 
@@ -46,13 +46,13 @@ fn same_seed_bit_identical_weights() {
     assert_ne!(a.mlp().params(), c.mlp().params());
 
     let g = MlpParams::gating().max_epochs(10).check().unwrap();
-    let ga = GatingNetwork::fit(&g, &x, &labels, 2, &mut NoObserver).unwrap();
-    let gb = GatingNetwork::fit(&g, &x, &labels, 2, &mut NoObserver).unwrap();
+    let ga = GatingNetwork::fit(&g, &x, &labels, 2, &mut NoTrainObserver).unwrap();
+    let gb = GatingNetwork::fit(&g, &x, &labels, 2, &mut NoTrainObserver).unwrap();
     assert_eq!(ga, gb);
 
     let e = MlpParams::expert().max_epochs(10).check().unwrap();
-    let ma = MixtureOfExperts::fit(&x, &y, &labels, &e, &g, &mut NoObserver).unwrap();
-    let mb = MixtureOfExperts::fit(&x, &y, &labels, &e, &g, &mut NoObserver).unwrap();
+    let ma = MixtureOfExperts::fit(&x, &y, &labels, &e, &g, &mut NoTrainObserver).unwrap();
+    let mb = MixtureOfExperts::fit(&x, &y, &labels, &e, &g, &mut NoTrainObserver).unwrap();
     assert_eq!(ma, mb);
     let q = [0.3, 0.1, 0.5];
     assert_eq!(ma.predict(&q).unwrap(), mb.predict(&q).unwrap());
@@ -69,18 +69,18 @@ struct Recorder {
 }
 
 impl TrainObserver for Recorder {
-    fn on_start(&mut self, info: &TrainStart<'_>) {
+    fn observe_init(&mut self, info: &TrainStart<'_>) {
         self.starts
             .push((info.model.to_string(), info.n_train, info.n_val));
     }
-    fn on_epoch(&mut self, i: &EpochInfo<'_>) {
+    fn observe(&mut self, i: &EpochInfo<'_>) {
         assert_eq!(i.model, "probe");
         assert!(i.best_loss <= i.val_loss.unwrap());
         assert!(i.best_epoch <= i.epoch);
         self.epochs
             .push((i.epoch, i.train_loss, i.val_loss, i.improved));
     }
-    fn on_end(&mut self, model: &str, report: &TrainReport) {
+    fn observe_final(&mut self, model: &str, report: &TrainReport) {
         self.ends.push((model.to_string(), report.clone()));
     }
 }

@@ -1,6 +1,6 @@
 //! Clear errors on bad input: wrong dimensions, NaN, empty datasets, too few samples.
 
-use moe::{GatingNetwork, KnnParams, Matrix, MlpParams, MoeError, NoObserver, Regressor};
+use moe::{GatingNetwork, KnnParams, Matrix, MlpParams, MoeError, NoTrainObserver, Regressor};
 
 fn small() -> (Matrix, Matrix) {
     let x =
@@ -54,9 +54,9 @@ fn wrong_dimensions() {
     let mut out = [0.0; 2];
     assert!(m.predict_into(&[1.0, 2.0], &mut out).is_err());
     assert!(KnnParams::new().check().unwrap().fit(&x, &y4).is_err());
-    let err = GatingNetwork::fit(&p, &x, &[0, 1, 0], 2, &mut NoObserver).unwrap_err();
+    let err = GatingNetwork::fit(&p, &x, &[0, 1, 0], 2, &mut NoTrainObserver).unwrap_err();
     assert!(matches!(err, MoeError::DimensionMismatch { .. }), "{err}");
-    let err = GatingNetwork::fit(&p, &x, &[0, 1, 0, 1, 2], 2, &mut NoObserver).unwrap_err();
+    let err = GatingNetwork::fit(&p, &x, &[0, 1, 0, 1, 2], 2, &mut NoTrainObserver).unwrap_err();
     assert!(
         matches!(
             err,
@@ -81,7 +81,7 @@ fn empty_and_tiny_datasets() {
         Err(MoeError::EmptyDataset { .. })
     ));
     assert!(matches!(
-        GatingNetwork::fit(&p, &e, &[], 2, &mut NoObserver),
+        GatingNetwork::fit(&p, &e, &[], 2, &mut NoTrainObserver),
         Err(MoeError::EmptyDataset { .. })
     ));
     let one = Matrix::from_rows(&[[1.0, 2.0]]).unwrap();
@@ -108,7 +108,9 @@ fn divergence_is_reported() {
         .max_epochs(5)
         .check()
         .unwrap();
-    let err = p.fit_observed(&x, &y, "wild", &mut NoObserver).unwrap_err();
+    let err = p
+        .fit_observed(&x, &y, "wild", &mut NoTrainObserver)
+        .unwrap_err();
     assert!(
         matches!(&err, MoeError::Diverged { model, epoch: 0 } if model == "wild"),
         "{err}"

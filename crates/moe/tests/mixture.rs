@@ -2,7 +2,7 @@
 //! size; ranked prediction; caller-built experts.
 
 use moe::{
-    ConcatRegressor, Matrix, MixtureOfExperts, MlpParams, MlpRegressor, MoeError, NoObserver,
+    ConcatRegressor, Matrix, MixtureOfExperts, MlpParams, MlpRegressor, MoeError, NoTrainObserver,
     Regressor, hidden_width_for_budget, mlp_param_count,
 };
 
@@ -84,7 +84,8 @@ fn mixture_beats_single_mlp_of_equal_size_on_discontinuous_function() {
             .seed(seed)
             .check()
             .unwrap();
-        let moe = MixtureOfExperts::fit(&x, &y, &labels, &expert, &gate, &mut NoObserver).unwrap();
+        let moe =
+            MixtureOfExperts::fit(&x, &y, &labels, &expert, &gate, &mut NoTrainObserver).unwrap();
         let budget = moe.n_params();
         let width = hidden_width_for_budget(2, 2, &[4], budget).unwrap();
         let single = MlpParams::new()
@@ -121,15 +122,21 @@ fn ranked_prediction_and_custom_experts() {
         .check()
         .unwrap();
     // Two experts per cluster: outputs 0..3 ("states") and 3..4 ("controls").
-    let moe =
-        MixtureOfExperts::fit_with(&x, &y, &labels, &gate, &mut NoObserver, |c, xc, yc, obs| {
+    let moe = MixtureOfExperts::fit_with(
+        &x,
+        &y,
+        &labels,
+        &gate,
+        &mut NoTrainObserver,
+        |c, xc, yc, obs| {
             let a =
                 part.fit_observed(xc, &yc.select_columns(0..3)?, &format!("states {c}"), obs)?;
             let b =
                 part.fit_observed(xc, &yc.select_columns(3..4)?, &format!("controls {c}"), obs)?;
             ConcatRegressor::new(a, b)
-        })
-        .unwrap();
+        },
+    )
+    .unwrap();
     assert_eq!(moe.n_clusters(), 2);
     assert_eq!(moe.n_outputs(), 4);
     let expected_params = 2 * (mlp_param_count(2, &[50], 3) + mlp_param_count(2, &[50], 1))
@@ -162,7 +169,7 @@ fn mixture_errors() {
             *l = 2;
         }
     }
-    let err = MixtureOfExperts::fit(&x, &y, &labels, &p, &p, &mut NoObserver).unwrap_err();
+    let err = MixtureOfExperts::fit(&x, &y, &labels, &p, &p, &mut NoTrainObserver).unwrap_err();
     assert!(
         matches!(
             err,
@@ -173,10 +180,12 @@ fn mixture_errors() {
         ),
         "{err}"
     );
-    let err = MixtureOfExperts::fit(&x, &y, &labels[..49], &p, &p, &mut NoObserver).unwrap_err();
+    let err =
+        MixtureOfExperts::fit(&x, &y, &labels[..49], &p, &p, &mut NoTrainObserver).unwrap_err();
     assert!(matches!(err, MoeError::DimensionMismatch { .. }), "{err}");
     let y_short = y.select_rows(&[0, 1]).unwrap();
-    let err = MixtureOfExperts::fit(&x, &y_short, &labels, &p, &p, &mut NoObserver).unwrap_err();
+    let err =
+        MixtureOfExperts::fit(&x, &y_short, &labels, &p, &p, &mut NoTrainObserver).unwrap_err();
     assert!(matches!(err, MoeError::DimensionMismatch { .. }), "{err}");
     // A caller-built expert with the wrong output size is refused.
     let (_, _, good) = sample(50, 3);
@@ -185,13 +194,13 @@ fn mixture_errors() {
         &y,
         &good,
         &p,
-        &mut NoObserver,
+        &mut NoTrainObserver,
         |_, xc, yc, _| p.fit(xc, &yc.select_columns(0..2)?),
     )
     .unwrap_err();
     assert!(matches!(err, MoeError::DimensionMismatch { .. }), "{err}");
 
-    let moe = MixtureOfExperts::fit(&x, &y, &good, &p, &p, &mut NoObserver).unwrap();
+    let moe = MixtureOfExperts::fit(&x, &y, &good, &p, &p, &mut NoTrainObserver).unwrap();
     assert!(matches!(
         moe.predict(&[0.1]),
         Err(MoeError::DimensionMismatch { .. })

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use moe::{
     ConcatRegressor, Encoding, GatingNetwork, KnnParams, KnnRegressor, Matrix, MixtureOfExperts,
-    MlpParams, MlpRegressor, MoeError, NoObserver, Regressor, read_header, read_model, write_model,
+    MlpParams, MlpRegressor, MoeError, NoTrainObserver, Regressor, read_header, read_model,
+    write_model,
 };
 
 struct TempDir(PathBuf);
@@ -84,11 +85,11 @@ fn round_trip_every_model_in_both_encodings() {
     let m = mlp();
     let knn = KnnParams::new().check().unwrap().fit(&x, &y).unwrap();
     let g = MlpParams::gating().max_epochs(3).check().unwrap();
-    let gate = GatingNetwork::fit(&g, &x, &labels, 2, &mut NoObserver).unwrap();
+    let gate = GatingNetwork::fit(&g, &x, &labels, 2, &mut NoTrainObserver).unwrap();
     let e = MlpParams::expert().max_epochs(3).check().unwrap();
-    let moe = MixtureOfExperts::fit(&x, &y, &labels, &e, &g, &mut NoObserver).unwrap();
+    let moe = MixtureOfExperts::fit(&x, &y, &labels, &e, &g, &mut NoTrainObserver).unwrap();
     let pair_moe =
-        MixtureOfExperts::fit_with(&x, &y, &labels, &g, &mut NoObserver, |_, xc, yc, _| {
+        MixtureOfExperts::fit_with(&x, &y, &labels, &g, &mut NoTrainObserver, |_, xc, yc, _| {
             ConcatRegressor::new(
                 e.fit(xc, &yc.select_columns(0..2)?)?,
                 e.fit(xc, &yc.select_columns(2..3)?)?,

@@ -50,10 +50,37 @@ impl ObserverMode {
     }
 }
 
-/// Receives solver iterations.
+/// Receives a solve's progress: its start, every completed iteration, its end (argmin's
+/// `observe_init` / `observe_iter` / `observe_final`).
+///
+/// The project's other long computations report through observers of the same shape: dataset generation
+/// (`memory_of_motion::Progress`), training (`moe::TrainObserver`) and clustering
+/// (`homology_cluster::ClusterObserver`): `observe_init`, `observe`, `observe_final`, the first and last
+/// with empty defaults.
+///
+/// ```
+/// use ocp_core::{IterationInfo, Observer, Problem, Solution};
+/// #[derive(Default)]
+/// struct Count { started: bool, iterations: usize, ended: bool }
+/// impl Observer for Count {
+///     fn observe_init(&mut self, _problem: &Problem) { self.started = true; }
+///     fn observe(&mut self, _info: &IterationInfo) { self.iterations += 1; }
+///     fn observe_final(&mut self, _solution: &Solution) { self.ended = true; }
+/// }
+/// let c = Count::default();
+/// assert!(!c.started && !c.ended && c.iterations == 0);
+/// ```
 pub trait Observer {
+    /// Called once before the first iteration.
+    fn observe_init(&mut self, problem: &crate::Problem) {
+        let _ = problem;
+    }
     /// Called after every completed iteration.
     fn observe(&mut self, info: &IterationInfo);
+    /// Called once with the solution, after the last iteration.
+    fn observe_final(&mut self, solution: &crate::Solution) {
+        let _ = solution;
+    }
 }
 
 /// Observes nothing.
@@ -120,7 +147,13 @@ impl<W: Write> Observer for VerbosePrinter<W> {
 }
 
 impl<T: Observer + ?Sized> Observer for &mut T {
+    fn observe_init(&mut self, problem: &crate::Problem) {
+        (**self).observe_init(problem);
+    }
     fn observe(&mut self, info: &IterationInfo) {
         (**self).observe(info);
+    }
+    fn observe_final(&mut self, solution: &crate::Solution) {
+        (**self).observe_final(solution);
     }
 }

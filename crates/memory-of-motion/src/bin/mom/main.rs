@@ -69,7 +69,7 @@ pub(crate) fn parse_family(name: &str) -> Result<Family, MomError> {
 pub(crate) struct Bar(pub indicatif::ProgressBar);
 
 impl memory_of_motion::Progress for Bar {
-    fn advance(&self, done: usize, total: usize) {
+    fn observe(&self, done: usize, total: usize) {
         self.0.set_length(total as u64);
         self.0.set_position(done as u64);
     }

@@ -27,7 +27,7 @@ pub struct TrainArgs {
 struct Log(indicatif::ProgressBar);
 
 impl moe::TrainObserver for Log {
-    fn on_epoch(&mut self, info: &moe::EpochInfo<'_>) {
+    fn observe(&mut self, info: &moe::EpochInfo<'_>) {
         self.0.set_message(format!(
             "{}: epoch {} loss {:.4e}",
             info.model,
@@ -36,7 +36,7 @@ impl moe::TrainObserver for Log {
         ));
         self.0.tick();
     }
-    fn on_end(&mut self, model: &str, report: &moe::TrainReport) {
+    fn observe_final(&mut self, model: &str, report: &moe::TrainReport) {
         self.0.println(format!(
             "trained {model}: {} epochs, best loss {:.4e}",
             report.epochs_run, report.best_loss
