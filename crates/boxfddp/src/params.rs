@@ -138,7 +138,7 @@ impl SolverParams {
     ///
     /// # Errors
     /// [`BoxFddpError::InvalidParameter`] naming the first bad parameter.
-    pub fn check(self) -> Result<ValidParams, BoxFddpError> {
+    pub fn check(&self) -> Result<ValidParams, BoxFddpError> {
         fn bad(name: &'static str, value: f64, why: &'static str) -> BoxFddpError {
             BoxFddpError::InvalidParameter { name, value, why }
         }
@@ -191,7 +191,7 @@ impl SolverParams {
                 return Err(bad(name, a, "step lengths must lie in (0, 1]"));
             }
         }
-        Ok(ValidParams(self))
+        Ok(ValidParams(self.clone()))
     }
 }
 

@@ -35,7 +35,8 @@ pub use filtration::filtration_subset;
 pub use half_life::{HalfLifeOptions, HalfLifeResult, half_life};
 pub use pipeline::{
     ClusterObserver, ClusterOptions, ClusterReport, MemoryEstimate, NoClusterObserver, Step,
-    Timings, cluster_trajectories, cluster_trajectories_observed, memory_estimate,
+    Timings, ValidClusterOptions, cluster_trajectories, cluster_trajectories_observed,
+    memory_estimate,
 };
 #[cfg(feature = "plots")]
 pub use plots::{plot_barcode, plot_persistence_diagram, plot_trajectories, register_plot_font};

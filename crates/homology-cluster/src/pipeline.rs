@@ -94,11 +94,12 @@ impl ClusterOptions {
         self.distance.n_threads
     }
 
-    /// Checks the options that do not depend on the data (the preprocessing's are checked when it runs).
+    /// Checks the options that do not depend on the data (the preprocessing's are checked when it runs
+    /// on the trajectories) into [`ValidClusterOptions`]. [`cluster_trajectories`] checks its options so.
     ///
     /// # Errors
     /// [`HomologyClusterError::InvalidOption`] naming the option.
-    pub fn check(&self) -> Result<(), HomologyClusterError> {
+    pub fn check(&self) -> Result<ValidClusterOptions, HomologyClusterError> {
         let bad = |name: &'static str, reason: String| {
             Err(HomologyClusterError::InvalidOption { name, reason })
         };
@@ -135,7 +136,18 @@ impl ClusterOptions {
         {
             return bad("threshold", format!("{th}; must be finite and >= 0"));
         }
-        Ok(())
+        Ok(ValidClusterOptions(self.clone()))
+    }
+}
+
+/// [`ClusterOptions`] that passed [`ClusterOptions::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidClusterOptions(ClusterOptions);
+
+impl std::ops::Deref for ValidClusterOptions {
+    type Target = ClusterOptions;
+    fn deref(&self) -> &ClusterOptions {
+        &self.0
     }
 }
 
@@ -304,7 +316,8 @@ pub fn cluster_trajectories_observed(
     let start = Instant::now();
     let mut timings = Timings::default();
     let mut warnings = Vec::new();
-    opts.check()?;
+    let valid = opts.check()?;
+    let opts: &ClusterOptions = &valid;
     observer.observe_init(t.n_trajectories());
     observer.observe(Step::Preprocess);
 
@@ -491,5 +504,54 @@ pub fn memory_estimate(
         total_bytes: segment_matrix_bytes
             .saturating_add(pairwise_bytes)
             .saturating_add(trajectories_bytes),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_refusal_names_its_option() {
+        let ok = ClusterOptions::default();
+        assert_eq!(*ok.check().unwrap(), ok);
+        type Edit = fn(&mut ClusterOptions);
+        let cases: [(&str, Edit); 9] = [
+            ("max_dim", |o| o.max_dim = 0),
+            ("join_tolerance", |o| o.join_tolerance = Some(f64::NAN)),
+            ("n_threads", |o| o.distance.n_threads = 0),
+            ("cutoff_ratio", |o| o.half_life.cutoff_ratio = -1.0),
+            ("min_lifetime", |o| o.half_life.min_lifetime = f64::INFINITY),
+            ("filtration_trajectory_stride", |o| {
+                o.filtration_trajectory_stride = 0;
+            }),
+            ("filtration_knot_stride", |o| o.filtration_knot_stride = 0),
+            ("threshold", |o| o.threshold = Some(-0.5)),
+            ("join_tolerance", |o| o.join_tolerance = Some(-1.0)),
+        ];
+        for (name, edit) in cases {
+            let mut o = ok.clone();
+            edit(&mut o);
+            match o.check() {
+                Err(HomologyClusterError::InvalidOption { name: got, .. }) => assert_eq!(got, name),
+                other => panic!("{name}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn options_round_trip_through_json_and_fill_defaults() {
+        let o = ClusterOptions {
+            preprocess: Preprocess::new().dims(vec![0, 2]).weights(vec![1.0, 0.2]),
+            join_tolerance: Some(0.2),
+            ..ClusterOptions::default()
+        }
+        .threads(3);
+        let text = serde_json::to_string(&o).unwrap();
+        assert_eq!(serde_json::from_str::<ClusterOptions>(&text).unwrap(), o);
+        let partial: ClusterOptions = serde_json::from_str(r#"{"max_dim": 2}"#).unwrap();
+        assert_eq!(partial.max_dim, 2);
+        assert_eq!(partial.filtration_knot_stride, 1);
+        assert!(serde_json::from_str::<ClusterOptions>(r#"{"max_dimension": 2}"#).is_err());
     }
 }

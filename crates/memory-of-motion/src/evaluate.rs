@@ -51,11 +51,11 @@ impl Default for EvaluationOptions {
 }
 
 impl EvaluationOptions {
-    /// Checks the settings.
+    /// Checks the settings into [`ValidEvaluationOptions`] ([`evaluate`] checks its options so).
     ///
     /// # Errors
     /// [`MomError::InvalidParam`] naming the setting.
-    pub fn check(&self) -> Result<(), MomError> {
+    pub fn check(&self) -> Result<ValidEvaluationOptions, MomError> {
         let bad = |name: &'static str, reason: &str| {
             Err(MomError::InvalidParam {
                 name,
@@ -74,7 +74,18 @@ impl EvaluationOptions {
         if !(self.best_mode_tolerance.is_finite() && self.best_mode_tolerance >= 1.0) {
             return bad("best_mode_tolerance", "must be finite and >= 1");
         }
-        Ok(())
+        Ok(ValidEvaluationOptions(self.clone()))
+    }
+}
+
+/// [`EvaluationOptions`] that passed [`EvaluationOptions::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidEvaluationOptions(EvaluationOptions);
+
+impl std::ops::Deref for ValidEvaluationOptions {
+    type Target = EvaluationOptions;
+    fn deref(&self) -> &EvaluationOptions {
+        &self.0
     }
 }
 
@@ -387,7 +398,8 @@ pub fn evaluate(
     opts: &EvaluationOptions,
     progress: &dyn Progress,
 ) -> Result<Evaluation, MomError> {
-    opts.check()?;
+    let valid = opts.check()?;
+    let opts: &EvaluationOptions = &valid;
     if model.family != family.name() {
         return Err(MomError::FamilyMismatch {
             expected: family.name().to_owned(),

@@ -47,6 +47,41 @@ impl Default for GenerationParams {
     }
 }
 
+impl GenerationParams {
+    /// Checks the sizes into [`ValidGenerationParams`] ([`generate`] checks its parameters so).
+    ///
+    /// # Errors
+    /// [`MomError::InvalidParam`] for zero starts, solutions per start, attempts, iterations or threads.
+    pub fn check(&self) -> Result<ValidGenerationParams, MomError> {
+        for (name, v) in [
+            ("n_starts", self.n_starts),
+            ("solutions_per_start", self.solutions_per_start),
+            ("max_attempts_per_start", self.max_attempts_per_start),
+            ("max_iter", self.max_iter),
+            ("threads", self.threads),
+        ] {
+            if v == 0 {
+                return Err(MomError::InvalidParam {
+                    name,
+                    reason: "must be at least 1".into(),
+                });
+            }
+        }
+        Ok(ValidGenerationParams(self.clone()))
+    }
+}
+
+/// [`GenerationParams`] that passed [`GenerationParams::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidGenerationParams(GenerationParams);
+
+impl std::ops::Deref for ValidGenerationParams {
+    type Target = GenerationParams;
+    fn deref(&self) -> &GenerationParams {
+        &self.0
+    }
+}
+
 /// Receives the progress of a long computation over items (dataset generation over starts, the evaluation
 /// over test starts), from its worker threads: the same shape as the solver's [`ocp_core::Observer`]
 /// (`observe_init`, `observe`, `observe_final`), by shared reference because workers call it concurrently.
@@ -117,20 +152,8 @@ pub fn generate(
     params: &GenerationParams,
     progress: &dyn Progress,
 ) -> Result<Dataset, MomError> {
-    for (name, v) in [
-        ("n_starts", params.n_starts),
-        ("solutions_per_start", params.solutions_per_start),
-        ("max_attempts_per_start", params.max_attempts_per_start),
-        ("max_iter", params.max_iter),
-        ("threads", params.threads),
-    ] {
-        if v == 0 {
-            return Err(MomError::InvalidParam {
-                name,
-                reason: "must be at least 1".into(),
-            });
-        }
-    }
+    let valid = params.check()?;
+    let params: &GenerationParams = &valid;
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     let starts: Vec<Vec<f64>> = (0..params.n_starts)
         .map(|_| family.sample_start(&mut rng))

@@ -72,11 +72,12 @@ pub use cluster::{
 pub use dataset::{Dataset, npy_bytes};
 pub use error::MomError;
 pub use evaluate::{
-    BudgetRate, Evaluation, EvaluationOptions, MethodSummary, RunRecord, StartRecord, evaluate,
-    mean_sd, median, method_guesses, run_method, summarise, summarise_records, test_starts,
+    BudgetRate, Evaluation, EvaluationOptions, MethodSummary, RunRecord, StartRecord,
+    ValidEvaluationOptions, evaluate, mean_sd, median, method_guesses, run_method, summarise,
+    summarise_records, test_starts,
 };
 pub use family::{Family, Features, ProblemFamily};
-pub use generate::{GenerationParams, NoProgress, Progress, generate};
+pub use generate::{GenerationParams, NoProgress, Progress, ValidGenerationParams, generate};
 pub use registry::{FamilyBuilder, FamilyEntry, Registry};
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve, with_bounds};
 pub use warmstart::{

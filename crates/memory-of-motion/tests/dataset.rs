@@ -222,3 +222,26 @@ fn an_unknown_family_is_refused_by_name() {
         .unwrap_err();
     assert!(matches!(e, MomError::BadSettings { .. }), "{e}");
 }
+
+#[test]
+fn every_generation_refusal_names_its_parameter() {
+    let ok = GenerationParams::default();
+    assert_eq!(*ok.check().unwrap(), ok);
+    type Edit = fn(&mut GenerationParams);
+    let cases: [(&str, Edit); 5] = [
+        ("n_starts", |p| p.n_starts = 0),
+        ("solutions_per_start", |p| p.solutions_per_start = 0),
+        ("max_attempts_per_start", |p| p.max_attempts_per_start = 0),
+        ("max_iter", |p| p.max_iter = 0),
+        ("threads", |p| p.threads = 0),
+    ];
+    for (name, edit) in cases {
+        let mut p = ok.clone();
+        edit(&mut p);
+        match p.check() {
+            Err(MomError::InvalidParam { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: {other:?}"),
+        }
+        assert!(generate(&CartpoleFamily::zero_start(), &p, &NoProgress).is_err());
+    }
+}
