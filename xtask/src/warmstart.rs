@@ -19,11 +19,19 @@ use crate::Flags;
 use memory_of_motion::families::{CartpoleFamily, QuadrotorMazeFamily};
 use memory_of_motion::{
     Dataset, Evaluation, EvaluationOptions, Family, GenerationParams, Method, NoProgress,
-    ProblemFamily, RunRecord, WarmStartModel, WarmStartParams, cluster, dataset_file, generate,
-    mean_sd, read_labels, test_starts,
+    ProblemFamily, RunRecord, WarmStartModel, WarmStartParams, cluster, dataset_file,
+    gate_threshold_sweep, generate, mean_sd, read_labels, test_starts,
 };
 use plotters::prelude::*;
 use serde_json::json;
+
+/// Validation starts for the gate threshold of `moe-gated-P`.
+const VALIDATION_STARTS: usize = 200;
+/// Thresholds tried (percent; 1 never hesitates between two experts as probabilities sum to 1: the top one
+/// of two is at least 50 %).
+const GATE_THRESHOLDS: [u32; 10] = [1, 60, 70, 80, 85, 90, 95, 98, 99, 100];
+/// The gated mixture may cost at most this factor of the top expert's iterations.
+const GATE_TIME_FACTOR: f64 = 1.3;
 
 /// The benchmarked system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -182,10 +190,40 @@ pub fn run(flags: &Flags) -> Result<()> {
         "trained in {training_seconds:.1} s (mixture {moe_params} parameters, MLP {mlp_params})"
     );
 
-    let starts = test_starts(&*family, o.tests, o.seed);
-    let opts = EvaluationOptions {
+    // The gated mixture's threshold, chosen on validation starts of their own seed (not the tests').
+    let validation = test_starts(&*family, VALIDATION_STARTS, o.seed.wrapping_add(1));
+    let base = EvaluationOptions {
         threads: o.threads,
         ..EvaluationOptions::default()
+    };
+    let (threshold, sweep) = gate_threshold_sweep(
+        &*family,
+        &model,
+        &validation,
+        &GATE_THRESHOLDS,
+        GATE_TIME_FACTOR,
+        &base,
+    )?;
+    eprintln!(
+        "gate threshold {threshold} % (validation on {VALIDATION_STARTS} starts: {})",
+        sweep
+            .iter()
+            .map(|s| format!(
+                "{}: {:.1} % in {:.2}x",
+                s.threshold,
+                100.0 * s.success_rate,
+                s.iterations_mean / sweep[0].iterations_mean.max(1e-12)
+            ))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let starts = test_starts(&*family, o.tests, o.seed);
+    let mut methods_run = Method::BENCHMARK.to_vec();
+    methods_run.push(Method::MoeGated(threshold));
+    methods_run.push(Method::MoeFallback);
+    let opts = EvaluationOptions {
+        methods: methods_run,
+        ..base
     };
     eprintln!(
         "solving {} test problems from {} guesses each...",
@@ -200,12 +238,14 @@ pub fn run(flags: &Flags) -> Result<()> {
     for (m, s) in eval.methods.iter().zip(&eval.summaries) {
         methods.insert(m.to_string(), serde_json::to_value(s)?);
         eprintln!(
-            "  {:>14}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1}, {:.3} s",
+            "  {:>15}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1}, {:.2} solves and {:.1} iterations per start, {:.4} s",
             m.to_string(),
             100.0 * s.success_rate,
             100.0 * s.strict_success_rate,
             s.iterations_mean,
             s.iterations_sd,
+            s.solves_mean,
+            s.total_iterations_mean,
             s.seconds_mean
         );
     }
@@ -274,6 +314,13 @@ pub fn run(flags: &Flags) -> Result<()> {
         "training_seconds": training_seconds,
         "benchmark_seconds": eval.seconds,
         "methods": methods,
+        "gate_threshold": {
+            "chosen_percent": threshold,
+            "rule": format!("highest validation success with mean iterations <= {GATE_TIME_FACTOR} x the top expert's alone"),
+            "validation_starts": VALIDATION_STARTS,
+            "validation_seed": o.seed.wrapping_add(1),
+            "sweep": sweep,
+        },
         "best_mode_rule": format!("final cost <= {} x the lowest final cost of any method from that start", opts.best_mode_tolerance),
         "failures": failures_shared,
         "paper": if o.system == System::Cartpole { serde_json::Value::Null } else { json!({
@@ -293,13 +340,15 @@ pub fn run(flags: &Flags) -> Result<()> {
     Ok(())
 }
 
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
+    RGBColor(188, 189, 34),
 ];
 
 /// One method's solves: the guess's cost and the `(seconds, cost)` trace of each.

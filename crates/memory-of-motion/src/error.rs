@@ -150,7 +150,7 @@ pub enum MomError {
     },
     /// An unknown warm-start method name.
     #[error(
-        "unknown method `{name}` (known: cold, mlp, knn, moe, moe-cost-ranked, moe-best-of-K with K >= 1)"
+        "unknown method `{name}` (known: cold, mlp, knn, moe, moe-cost-ranked, moe-best-of-K with K >= 1, moe-gated-P with 1 <= P <= 100, moe-fallback)"
     )]
     UnknownMethod {
         /// The name given.

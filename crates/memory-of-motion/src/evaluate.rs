@@ -107,6 +107,10 @@ pub struct RunRecord {
     pub seconds: f64,
     /// Cost of the guess itself.
     pub initial_cost: f64,
+    /// Solves made (more than one for best-of-k, a hesitating gate, a fallback).
+    pub solves: usize,
+    /// Iterations of all those solves.
+    pub total_iterations: usize,
     /// `(seconds since the solve began, cost)` after every iteration (empty unless recorded).
     #[serde(skip)]
     pub trace: Vec<(f64, f64)>,
@@ -159,6 +163,10 @@ pub struct MethodSummary {
     pub final_cost_median: f64,
     /// Median cost of the guesses (all starts).
     pub initial_cost_median: f64,
+    /// Mean solves per start (all starts).
+    pub solves_mean: f64,
+    /// Mean iterations of all solves per start (all starts): the deterministic cost of the method.
+    pub total_iterations_mean: f64,
     /// Fraction of starts where the method reached the best known mode.
     pub best_mode_rate: f64,
     /// Success within each budget.
@@ -226,6 +234,27 @@ pub fn method_guesses(
             .into_iter()
             .map(|g| (g.xs, g.us))
             .collect(),
+        Method::MoeGated(p) => {
+            let ranked = model.predict_ranked(x0, 2)?;
+            let hesitant = ranked
+                .first()
+                .is_some_and(|g| g.probability < f64::from(p) / 100.0);
+            ranked
+                .into_iter()
+                .take(if hesitant { 2 } else { 1 })
+                .map(|g| (g.xs, g.us))
+                .collect()
+        }
+        Method::MoeFallback => {
+            let mut guesses: Vec<Guess> = model
+                .predict_ranked(x0, model.moe.n_clusters())?
+                .into_iter()
+                .map(|g| (g.xs, g.us))
+                .collect();
+            guesses.push(model.predict(Method::Mlp, x0)?);
+            guesses.push(model.predict(Method::Knn, x0)?);
+            guesses
+        }
         Method::MoeCostRanked => {
             let mut best: Option<(f64, Guess)> = None;
             for g in model.predict_ranked(x0, model.moe.n_clusters())? {
@@ -280,6 +309,8 @@ fn solve_from(
         cost: s.cost,
         seconds,
         initial_cost,
+        solves: 1,
+        total_iterations: s.iterations,
         trace: obs.trace,
     };
     Ok((record, s))
@@ -308,16 +339,158 @@ pub fn run_method(
     };
     let mut best: Option<(RunRecord, Solution)> = None;
     let mut total = ranking;
+    let (mut solves, mut iterations) = (0, 0);
     for g in guesses {
         let (r, s) = solve_from(solver, family, problem, g, record_trace)?;
         total += r.seconds;
-        if best.as_ref().is_none_or(|(b, _)| r.cost < b.cost) {
+        solves += 1;
+        iterations += r.iterations;
+        let done = method == Method::MoeFallback && r.success;
+        // Fallback keeps the first success; the others the lowest cost.
+        if done || best.as_ref().is_none_or(|(b, _)| r.cost < b.cost) {
             best = Some((r, s));
+        }
+        if done {
+            break;
         }
     }
     let (mut best, solution) = best.ok_or(MomError::NoGuess { method })?;
     best.seconds = total;
+    best.solves = solves;
+    best.total_iterations = iterations;
     Ok((best, solution))
+}
+
+/// How one gate threshold does on validation starts ([`gate_threshold_sweep`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ThresholdScore {
+    /// The threshold `P` of [`Method::MoeGated`] (percent).
+    pub threshold: u32,
+    /// Fraction of validation starts solved (the family's success rule).
+    pub success_rate: f64,
+    /// Fraction where the gate hesitated (two experts tried).
+    pub hesitation_rate: f64,
+    /// Mean solver iterations per start (both solves summed when hesitating): the deterministic cost measure
+    /// the choice uses.
+    pub iterations_mean: f64,
+    /// Mean seconds per start (both solves summed when hesitating; measured, so not reproducible exactly).
+    pub seconds_mean: f64,
+}
+
+/// The gate's top-two experts solved once per validation start, and every threshold in `thresholds` scored
+/// from those solves (exactly what [`Method::MoeGated`] would do with it). The chosen threshold is the one of
+/// highest success rate among those whose mean iterations (a deterministic stand-in for time: both solves
+/// counted when hesitating) are at most `time_factor` times the top expert's alone (the lowest threshold among
+/// equals: fewest extra solves); the lowest threshold when none fits.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn gate_threshold_sweep(
+    family: &dyn ProblemFamily,
+    model: &WarmStartModel,
+    starts: &[Vec<f64>],
+    thresholds: &[u32],
+    time_factor: f64,
+    opts: &EvaluationOptions,
+) -> Result<(u32, Vec<ThresholdScore>), MomError> {
+    let valid = opts.check()?;
+    if !(time_factor.is_finite() && time_factor >= 1.0) {
+        return Err(MomError::InvalidParam {
+            name: "time_factor",
+            reason: "must be finite and >= 1".into(),
+        });
+    }
+    if thresholds.is_empty() || thresholds.iter().any(|t| !(1..=100).contains(t)) {
+        return Err(MomError::InvalidParam {
+            name: "thresholds",
+            reason: "at least one, each in 1..=100".into(),
+        });
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(valid.threads)
+        .build()
+        .map_err(|e| MomError::ThreadPool {
+            threads: valid.threads,
+            message: e.to_string(),
+        })?;
+    let mut sp = SolverParams::new(Variant::BoxFddp);
+    sp.max_iter = valid.max_iter;
+    let sp = sp.check()?;
+    // Per start: the top expert's probability and run, and the second expert's run (if any).
+    type Pair = (f64, RunRecord, Option<RunRecord>);
+    let pairs: Vec<Result<Pair, MomError>> = pool.install(|| {
+        starts
+            .par_iter()
+            .map_init(
+                || BoxFddp::new(sp.clone()),
+                |solver, x0| {
+                    let problem = family.problem(x0)?;
+                    let mut ranked = model.predict_ranked(x0, 2)?.into_iter();
+                    let first = ranked.next().ok_or(MomError::NoGuess {
+                        method: Method::MoeGated(100),
+                    })?;
+                    let p1 = first.probability;
+                    let (r1, _) =
+                        solve_from(solver, family, &problem, (first.xs, first.us), false)?;
+                    let r2 = ranked
+                        .next()
+                        .map(|g| solve_from(solver, family, &problem, (g.xs, g.us), false))
+                        .transpose()?
+                        .map(|(r, _)| r);
+                    Ok((p1, r1, r2))
+                },
+            )
+            .collect()
+    });
+    let pairs: Vec<Pair> = pairs.into_iter().collect::<Result<_, _>>()?;
+    let n = pairs.len().max(1) as f64;
+    let scores: Vec<ThresholdScore> = thresholds
+        .iter()
+        .map(|&t| {
+            let (mut ok, mut hes, mut secs, mut its) = (0usize, 0usize, 0.0, 0usize);
+            for (p1, r1, r2) in &pairs {
+                match r2 {
+                    Some(r2) if *p1 < f64::from(t) / 100.0 => {
+                        hes += 1;
+                        let best = if r2.cost < r1.cost { r2 } else { r1 };
+                        ok += usize::from(best.success);
+                        secs += r1.seconds + r2.seconds;
+                        its += r1.iterations + r2.iterations;
+                    }
+                    _ => {
+                        ok += usize::from(r1.success);
+                        secs += r1.seconds;
+                        its += r1.iterations;
+                    }
+                }
+            }
+            ThresholdScore {
+                threshold: t,
+                success_rate: ok as f64 / n,
+                hesitation_rate: hes as f64 / n,
+                iterations_mean: its as f64 / n,
+                seconds_mean: secs / n,
+            }
+        })
+        .collect();
+    let top_only = pairs.iter().map(|(_, r1, _)| r1.iterations).sum::<usize>() as f64 / n;
+    let best = scores
+        .iter()
+        .filter(|s| s.iterations_mean <= time_factor * top_only)
+        .fold(None::<&ThresholdScore>, |b, s| match b {
+            Some(b)
+                if b.success_rate > s.success_rate
+                    || (b.success_rate == s.success_rate && b.threshold <= s.threshold) =>
+            {
+                Some(b)
+            }
+            _ => Some(s),
+        })
+        .map_or_else(
+            || thresholds.iter().copied().min().unwrap_or(1),
+            |s| s.threshold,
+        );
+    Ok((best, scores))
 }
 
 /// Mean and (population) standard deviation; NaN for no values.
@@ -364,6 +537,8 @@ pub fn summarise(
         final_cost_sd: csd,
         final_cost_median: median(&cost),
         initial_cost_median: median(&init),
+        solves_mean: runs.iter().map(|r| r.solves as f64).sum::<f64>() / n,
+        total_iterations_mean: runs.iter().map(|r| r.total_iterations as f64).sum::<f64>() / n,
         best_mode_rate: runs
             .iter()
             .zip(best_known)
@@ -498,6 +673,8 @@ mod tests {
             cost,
             seconds: iterations as f64 * 1e-3,
             initial_cost: 2.0 * cost,
+            solves: 1,
+            total_iterations: iterations,
             trace: Vec::new(),
         }
     }

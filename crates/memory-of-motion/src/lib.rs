@@ -73,8 +73,8 @@ pub use dataset::{Dataset, npy_bytes};
 pub use error::MomError;
 pub use evaluate::{
     BudgetRate, Evaluation, EvaluationOptions, MethodSummary, RunRecord, StartRecord,
-    ValidEvaluationOptions, evaluate, mean_sd, median, method_guesses, run_method, summarise,
-    summarise_records, test_starts,
+    ThresholdScore, ValidEvaluationOptions, evaluate, gate_threshold_sweep, mean_sd, median,
+    method_guesses, run_method, summarise, summarise_records, test_starts,
 };
 pub use family::{Family, Features, ProblemFamily};
 pub use generate::{GenerationParams, NoProgress, Progress, ValidGenerationParams, generate};

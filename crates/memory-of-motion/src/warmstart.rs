@@ -21,7 +21,8 @@ pub type Guess = (Vec<DVector<f64>>, Vec<DVector<f64>>);
 /// How to produce an initial guess: the paper's four methods, and two ways of using more than the gate's
 /// choice.
 ///
-/// Names: `cold`, `mlp`, `knn`, `moe`, `moe-cost-ranked`, `moe-best-of-K` (`K >= 1`).
+/// Names: `cold`, `mlp`, `knn`, `moe`, `moe-cost-ranked`, `moe-best-of-K` (`K >= 1`), `moe-gated-P`
+/// (`1 <= P <= 100`), `moe-fallback`.
 ///
 /// ```
 /// use memory_of_motion::Method;
@@ -29,6 +30,8 @@ pub type Guess = (Vec<DVector<f64>>, Vec<DVector<f64>>);
 /// assert_eq!(m, Method::MoeBestOf(3));
 /// assert_eq!(m.to_string(), "moe-best-of-3");
 /// assert!("moe-best-of-0".parse::<Method>().is_err());
+/// assert_eq!("moe-gated-80".parse::<Method>()?, Method::MoeGated(80));
+/// assert!("moe-gated-101".parse::<Method>().is_err());
 /// # Ok::<(), memory_of_motion::MomError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -48,6 +51,13 @@ pub enum Method {
     /// The gate's `K` most probable experts are each solved from (in parallel in a deployment) and the
     /// solution of lowest cost is kept.
     MoeBestOf(usize),
+    /// The gate's top expert when its probability is at least `P` %; when the gate hesitates (below `P` %),
+    /// its top two experts, each solved from (in parallel in a deployment), the solution of lowest cost kept.
+    /// `P` is chosen on validation starts ([`crate::gate_threshold_sweep`]).
+    MoeGated(u32),
+    /// The gate's experts in order of probability, then the MLP's and the KNN's guesses, each solved from in
+    /// turn until a solution meets the family's success rule (a check a deployment can make online).
+    MoeFallback,
 }
 
 impl Method {
@@ -79,6 +89,8 @@ impl std::fmt::Display for Method {
             Self::Moe => f.write_str("moe"),
             Self::MoeCostRanked => f.write_str("moe-cost-ranked"),
             Self::MoeBestOf(k) => write!(f, "moe-best-of-{k}"),
+            Self::MoeGated(p) => write!(f, "moe-gated-{p}"),
+            Self::MoeFallback => f.write_str("moe-fallback"),
         }
     }
 }
@@ -96,6 +108,17 @@ impl std::str::FromStr for Method {
             "knn" => Self::Knn,
             "moe" => Self::Moe,
             "moe-cost-ranked" => Self::MoeCostRanked,
+            "moe-fallback" => Self::MoeFallback,
+            _ if name.starts_with("moe-gated-") => {
+                let p: u32 = name
+                    .strip_prefix("moe-gated-")
+                    .and_then(|p| p.parse().ok())
+                    .ok_or_else(unknown)?;
+                if !(1..=100).contains(&p) {
+                    return Err(unknown());
+                }
+                Self::MoeGated(p)
+            }
             _ => {
                 let k: usize = name
                     .strip_prefix("moe-best-of-")
@@ -380,7 +403,10 @@ impl WarmStartModel {
             Method::Mlp => self.mlp.predict(x0),
             Method::Knn => self.knn.predict(x0),
             Method::Moe => self.moe.predict(x0),
-            Method::MoeCostRanked | Method::MoeBestOf(_) => {
+            Method::MoeCostRanked
+            | Method::MoeBestOf(_)
+            | Method::MoeGated(_)
+            | Method::MoeFallback => {
                 return Err(MomError::NeedsProblem { method });
             }
         }?;
