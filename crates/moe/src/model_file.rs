@@ -13,6 +13,10 @@
 //! (corruption), the decoding, and the decoded model's internal consistency; each failure has
 //! its own [`MoeError`] variant. Writing goes to a temporary file in the same directory, which
 //! is flushed to disk and then renamed over the target, so readers never see half a file.
+//!
+//! Hostile payloads: a bincode payload is decoded with [`decode_bincode_bounded`], which bounds every
+//! length the payload claims (a string of 2^62 bytes, say) by a limit proportional to the payload's own
+//! size, so a crafted file gives [`MoeError::Corrupt`], never a huge allocation.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -33,6 +37,53 @@ pub const MODEL_FORMAT: &str = "moe-model";
 pub const MODEL_VERSION: u32 = 1;
 /// Longest header line accepted.
 const MAX_HEADER_LEN: usize = 64 * 1024;
+
+/// Largest bincode payload [`decode_bincode_bounded`] accepts: 128 GiB.
+pub const MAX_BINCODE_PAYLOAD: usize = 1 << 37;
+
+fn decode_with_limit<T: DeserializeOwned, const LIMIT: usize>(
+    payload: &[u8],
+) -> Result<(T, usize), bincode::error::DecodeError> {
+    bincode::serde::decode_from_slice(payload, bincode::config::standard().with_limit::<LIMIT>())
+}
+
+/// Decodes a `bincode::serde` payload (standard configuration) without ever allocating more than a small
+/// multiple of the payload's size, whatever lengths the payload claims.
+///
+/// bincode counts, against its limit, `size_of` of every primitive it decodes and the full size of every
+/// container before allocating it; a primitive takes at least one payload byte and at most 8 bytes of
+/// limit (no `u128` in our formats), so a valid payload of `n` bytes claims at most `8 n`. The limit used
+/// is the smallest power of 4 at or above `8 n + 64`: valid payloads always decode, and no allocation of a
+/// decoded length exceeds `32 n + 256` bytes. Payloads over [`MAX_BINCODE_PAYLOAD`] are refused.
+///
+/// # Errors
+/// A message saying why the payload does not decode (`LimitExceeded` for a length larger than the
+/// payload can hold).
+pub fn decode_bincode_bounded<T: DeserializeOwned>(payload: &[u8]) -> Result<(T, usize), String> {
+    if payload.len() > MAX_BINCODE_PAYLOAD {
+        return Err(format!(
+            "payload of {} bytes is over the maximum of {MAX_BINCODE_PAYLOAD}",
+            payload.len()
+        ));
+    }
+    let need = payload.len() * 8 + 64;
+    macro_rules! dispatch {
+        ($($e:literal)*) => {
+            $(
+                if need <= 1usize << $e {
+                    return decode_with_limit::<T, { 1usize << $e }>(payload).map_err(|e| match e {
+                        bincode::error::DecodeError::LimitExceeded => {
+                            "a length or count is larger than the payload can hold".to_string()
+                        }
+                        e => e.to_string(),
+                    });
+                }
+            )*
+        };
+    }
+    dispatch!(8 10 12 14 16 18 20 22 24 26 28 30 32 34 36 38 40);
+    Err(format!("payload of {} bytes is too large", payload.len()))
+}
 
 /// Payload encoding of a model file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -201,10 +252,11 @@ pub fn write_model<T: StoredModel>(
     tmp_name.push(format!(".tmp-{}", std::process::id()));
     let tmp: PathBuf = path.with_file_name(tmp_name);
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-        f.write_all(&line).map_err(io_err(&tmp))?;
-        f.write_all(&payload).map_err(io_err(&tmp))?;
-        f.sync_all().map_err(io_err(&tmp))?;
+        // Errors name the target, not the temporary file (which is removed).
+        let mut f = std::fs::File::create(&tmp).map_err(io_err(path))?;
+        f.write_all(&line).map_err(io_err(path))?;
+        f.write_all(&payload).map_err(io_err(path))?;
+        f.sync_all().map_err(io_err(path))?;
         drop(f);
         std::fs::rename(&tmp, path).map_err(io_err(path))
     })();
@@ -320,7 +372,7 @@ pub fn read_model<T: StoredModel>(
             serde_json::from_slice(payload).map_err(|e| corrupt(format!("cannot decode: {e}")))?
         }
         Encoding::Bincode => {
-            let (m, used) = bincode::serde::decode_from_slice(payload, bincode::config::standard())
+            let (m, used) = decode_bincode_bounded(payload)
                 .map_err(|e| corrupt(format!("cannot decode: {e}")))?;
             if used != payload.len() {
                 return Err(corrupt(format!(

@@ -267,3 +267,64 @@ fn refuses_foreign_and_damaged_files() {
     let err = read_model::<MlpRegressor>(dir.path("missing.model"), None).unwrap_err();
     assert!(matches!(err, MoeError::Io { .. }), "{err}");
 }
+
+/// A bincode model file whose payload is `payload`, with a header (length, checksum) that matches it.
+fn forged(valid: &[u8], payload: &[u8]) -> Vec<u8> {
+    let (mut h, _) = split(valid);
+    h["payload_len"] = payload.len().into();
+    h["payload_fnv1a64"] = format!("{:016x}", fnv(payload)).into();
+    join(&h, payload)
+}
+
+/// Issue 15: a payload with a valid checksum claiming a length of 2^62 aborted the reader ("memory
+/// allocation of 4611686018427387904 bytes failed"); every position of such a length is now an error.
+#[test]
+fn crafted_length_of_2_pow_62_is_an_error_not_an_abort() {
+    let dir = TempDir::new("crafted-length");
+    let p = dir.path("m.bin");
+    write_model(&p, &mlp(), "s", Encoding::Bincode).unwrap();
+    let valid = std::fs::read(&p).unwrap();
+    let (_, payload) = split(&valid);
+    let mut long = vec![253u8];
+    long.extend_from_slice(&(1u64 << 62).to_le_bytes());
+    for i in 0..payload.len() {
+        let mut bad = payload[..i].to_vec();
+        bad.extend_from_slice(&long);
+        bad.extend_from_slice(&payload[i + 1..]);
+        std::fs::write(&p, forged(&valid, &bad)).unwrap();
+        // Ok is possible only where the byte was not a length; no panic or abort anywhere.
+        let _ = read_model::<MlpRegressor>(&p, None);
+    }
+    let mut bad = long.clone();
+    bad.extend_from_slice(&payload[1..]);
+    std::fs::write(&p, forged(&valid, &bad)).unwrap();
+    assert!(read_model::<MlpRegressor>(&p, None).is_err());
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+    /// Random byte corruptions of a valid bincode model file (checksum fixed up, so the decoder sees them)
+    /// give errors or a valid model, never a panic or an abort.
+    #[test]
+    fn random_corruptions_of_a_model_file_never_panic(
+        edits in proptest::collection::vec((0usize..4096, proptest::prelude::any::<u8>()), 1..8)
+    ) {
+        use std::sync::OnceLock;
+        static VALID: OnceLock<Vec<u8>> = OnceLock::new();
+        let valid = VALID.get_or_init(|| {
+            let dir = TempDir::new("proptest-valid");
+            let p = dir.path("m.bin");
+            write_model(&p, &mlp(), "s", Encoding::Bincode).unwrap();
+            std::fs::read(&p).unwrap()
+        });
+        let (_, mut payload) = split(valid);
+        for (i, b) in edits {
+            let i = i % payload.len();
+            payload[i] = b;
+        }
+        let dir = TempDir::new("proptest");
+        let p = dir.path("m.bin");
+        std::fs::write(&p, forged(valid, &payload)).unwrap();
+        let _ = read_model::<MlpRegressor>(&p, None);
+    }
+}
