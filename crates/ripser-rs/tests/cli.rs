@@ -117,3 +117,25 @@ fn memory_cap_flag_stops_reduction() {
     assert_eq!(code, 0);
     assert_eq!(capped, free);
 }
+
+/// Issue 15: `ripser-rs > /dev/full` exited 1 with nothing on stderr; it now says why.
+#[test]
+fn stdout_to_dev_full_says_why_on_stderr() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ripser-rs"))
+        .arg("--json")
+        .stdin(Stdio::piped())
+        .stdout(std::fs::File::create("/dev/full").expect("/dev/full"))
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(b"0,1\n1,0\n")
+        .expect("write");
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot write standard output"), "{err}");
+}

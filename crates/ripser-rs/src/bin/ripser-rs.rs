@@ -1,7 +1,8 @@
 //! `ripser-rs`: a drop-in replacement for the Ripser 1.2 command line.
 //!
 //! Reads a file (or standard input), prints exactly what Ripser prints; `--json` prints the
-//! barcodes as JSON instead. Bad input: a message with the line number on stderr, exit code 1.
+//! barcodes as JSON instead. Bad input: a message with the line number on stderr, exit code 1. Output that
+//! cannot be written (a full disk): a message on stderr, exit code 1; a closed pipe: quietly, exit code 141.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use std::io::Write;
@@ -170,6 +171,11 @@ fn run(args: &Args) -> Result<String, String> {
     Ok(s)
 }
 
+/// One line on standard error; a standard error that cannot be written is ignored.
+fn complain(msg: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "ripser-rs: {msg}");
+}
+
 fn main() -> ExitCode {
     let args = match Args::try_parse() {
         Ok(a) => a,
@@ -182,17 +188,21 @@ fn main() -> ExitCode {
     match run(&args) {
         Ok(out) => {
             let mut stdout = std::io::stdout().lock();
-            if stdout
+            match stdout
                 .write_all(out.as_bytes())
-                .and_then(|_| stdout.flush())
-                .is_err()
+                .and_then(|()| stdout.flush())
             {
-                return ExitCode::from(1);
+                Ok(()) => ExitCode::SUCCESS,
+                // A closed pipe (`ripser-rs ... | head -c 10`): quietly, 128 + SIGPIPE.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(141),
+                Err(e) => {
+                    complain(&format!("cannot write standard output: {e}"));
+                    ExitCode::from(1)
+                }
             }
-            ExitCode::SUCCESS
         }
         Err(msg) => {
-            eprintln!("ripser-rs: {msg}");
+            complain(&msg);
             ExitCode::from(1)
         }
     }
