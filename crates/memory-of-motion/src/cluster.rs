@@ -93,7 +93,7 @@ pub fn check_labels(labels: &[usize], n_solutions: usize) -> Result<(), MomError
             solutions: n_solutions,
         });
     }
-    let k = labels.iter().max().map_or(0, |m| m + 1);
+    let k = labels.iter().max().map_or(0, |m| m.saturating_add(1));
     if k > n_solutions {
         return Err(MomError::BadLabels {
             message: format!("label {} for {n_solutions} solutions", k - 1),
@@ -267,6 +267,13 @@ mod tests {
             check_labels(&[0, 1 << 40], 2),
             Err(MomError::BadLabels { .. })
         ));
+    }
+
+    /// Issue 15: labels of 2^32 and `usize::MAX` are clean errors (the latter overflowed `max + 1`).
+    #[test]
+    fn huge_labels_are_errors_not_panics() {
+        assert!(check_labels(&[0, 1 << 32], 2).is_err());
+        assert!(check_labels(&[usize::MAX, 0], 2).is_err());
     }
 
     #[test]

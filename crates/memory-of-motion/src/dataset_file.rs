@@ -8,6 +8,9 @@
 //!
 //! Reading refuses, with a message saying which: files that are not datasets (no magic), another format
 //! version, truncated files, corrupt payloads (checksum mismatch) and payloads that do not decode.
+//! A hostile payload (valid checksum, crafted lengths) never makes the reader allocate more than a small
+//! multiple of the file's size ([`moe::model_file::decode_bincode_bounded`]), and a dataset whose
+//! dimensions exceed [`MAX_DIM`] (`nx`, `nu`) or [`MAX_HORIZON`] is refused.
 //!
 //! Versions: 2 (written) records the family's settings and the clustering; 1 (read) has neither, and reads
 //! as a dataset of the family's default settings, not clustered.
@@ -66,9 +69,13 @@ impl From<DatasetV1> for Dataset {
 }
 
 fn decode_payload<T: serde::de::DeserializeOwned>(payload: &[u8]) -> Result<(T, usize), String> {
-    bincode::serde::decode_from_slice(payload, bincode::config::standard())
-        .map_err(|e| format!("corrupt payload: {e}"))
+    moe::model_file::decode_bincode_bounded(payload).map_err(|e| format!("corrupt payload: {e}"))
 }
+/// Largest state or control dimension a dataset file may declare.
+pub const MAX_DIM: usize = 1 << 16;
+/// Largest horizon a dataset file may declare.
+pub const MAX_HORIZON: usize = 1 << 24;
+
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
@@ -159,6 +166,13 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Dataset, MomError> {
     };
     if used != payload.len() {
         return Err(bad("corrupt payload: unused bytes".into()));
+    }
+    if dataset.nx > MAX_DIM || dataset.nu > MAX_DIM || dataset.horizon > MAX_HORIZON {
+        return Err(bad(format!(
+            "implausible shape nx = {}, nu = {}, horizon = {} (at most {MAX_DIM}, {MAX_DIM} and \
+             {MAX_HORIZON})",
+            dataset.nx, dataset.nu, dataset.horizon
+        )));
     }
     dataset
         .check()

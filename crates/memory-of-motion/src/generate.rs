@@ -108,10 +108,14 @@ fn solve_start(
     })
 }
 
+/// The most worker threads [`generate`] starts.
+pub const MAX_THREADS: usize = 256;
+
 /// Generates a dataset.
 ///
 /// # Errors
-/// [`MomError::InvalidParam`] for zero sizes, iterations or threads; errors of the family or the solver.
+/// [`MomError::InvalidParam`] for zero sizes, iterations or threads, or more than [`MAX_THREADS`] threads;
+/// errors of the family or the solver.
 pub fn generate(
     family: &dyn ProblemFamily,
     params: &GenerationParams,
@@ -130,6 +134,15 @@ pub fn generate(
                 reason: "must be at least 1".into(),
             });
         }
+    }
+    if params.threads > MAX_THREADS {
+        return Err(MomError::InvalidParam {
+            name: "threads",
+            reason: format!(
+                "{} is more than the maximum of {MAX_THREADS}",
+                params.threads
+            ),
+        });
     }
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     let starts: Vec<Vec<f64>> = (0..params.n_starts)

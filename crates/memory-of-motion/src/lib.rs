@@ -76,7 +76,7 @@ pub use evaluate::{
     mean_sd, median, method_guesses, run_method, summarise, summarise_records, test_starts,
 };
 pub use family::{Family, Features, ProblemFamily};
-pub use generate::{GenerationParams, NoProgress, Progress, generate};
+pub use generate::{GenerationParams, MAX_THREADS, NoProgress, Progress, generate};
 pub use registry::{FamilyBuilder, FamilyEntry, Registry};
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve, with_bounds};
 pub use warmstart::{

@@ -229,6 +229,10 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
     } else {
         FeatureSpace::Family
     };
+    crate::generate_cmd::check_threads(args.threads)?;
+    // The output folder is checked (made, writable) before the work; every output is written to a hidden
+    // folder in it and moved into place only once all are written.
+    let mut stage = crate::output::Staging::new(&args.out)?;
     let bar = spinner();
     bar.set_message(format!("reading {}", args.input.display()));
     let t0 = Instant::now();
@@ -257,14 +261,18 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
             }
         });
     let est = memory_estimate(n, t, m, &opts);
+    // Saturating: a shape whose size overflows u64 needs more than any limit, never wraps below it.
     let input_bytes = (n as u64)
-        .saturating_mul(t as u64 * m as u64)
+        .saturating_mul(t as u64)
+        .saturating_mul(m as u64)
         .saturating_mul(8);
     let needed = if opts.preprocess.simplify_tolerance().is_some() {
         // Simplification can shrink the segment matrix a lot; the library's cap checks the real size.
-        est.total_bytes - est.segment_matrix_bytes + input_bytes
+        est.total_bytes
+            .saturating_sub(est.segment_matrix_bytes)
+            .saturating_add(input_bytes)
     } else {
-        est.total_bytes + input_bytes
+        est.total_bytes.saturating_add(input_bytes)
     };
     if needed > limit {
         bar.finish_and_clear();
@@ -290,8 +298,11 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
     // The pipeline counts the segment matrix it holds (its real size, after any simplification) against
     // this cap and gives ripser-rs the rest.
     opts.persistence_memory_cap_bytes = Some(
-        limit
-            .saturating_sub(est.total_bytes.saturating_sub(est.segment_matrix_bytes) + input_bytes),
+        limit.saturating_sub(
+            est.total_bytes
+                .saturating_sub(est.segment_matrix_bytes)
+                .saturating_add(input_bytes),
+        ),
     );
     let input = source.load()?;
     let read_s = t0.elapsed().as_secs_f64();
@@ -319,38 +330,42 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
 
     bar.set_message("plots");
     let t0 = Instant::now();
-    std::fs::create_dir_all(&args.out).map_err(|source| MomError::Io {
-        path: args.out.clone(),
-        source,
-    })?;
     let name = args
         .input
         .file_name()
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     let cut = Some(report.half_life.cut_lifetime);
     for ext in ["svg", "png"] {
-        let file = |stem: &str| args.out.join(format!("{stem}.{ext}"));
-        plot_persistence_diagram(
-            &file("diagram"),
-            &report.h0,
-            &report.h1,
-            cut,
-            &format!("{name}: persistence ({} clusters)", report.num_clusters),
-        )?;
-        plot_barcode(
-            &file("barcode"),
-            &report.h0,
-            &report.h1,
-            &format!("{name}: barcode"),
-        )?;
-        plot_trajectories(
-            &file("trajectories"),
-            &traj,
-            &report.labels,
-            (pa, pb),
-            &format!("{name}: clusters"),
-        )?;
+        for stem in ["diagram", "barcode", "trajectories"] {
+            stage.path(&format!("{stem}.{ext}"));
+        }
     }
+    stage.run(|| {
+        for ext in ["svg", "png"] {
+            let file = |stem: &str| stage.temp(&format!("{stem}.{ext}"));
+            plot_persistence_diagram(
+                &file("diagram"),
+                &report.h0,
+                &report.h1,
+                cut,
+                &format!("{name}: persistence ({} clusters)", report.num_clusters),
+            )?;
+            plot_barcode(
+                &file("barcode"),
+                &report.h0,
+                &report.h1,
+                &format!("{name}: barcode"),
+            )?;
+            plot_trajectories(
+                &file("trajectories"),
+                &traj,
+                &report.labels,
+                (pa, pb),
+                &format!("{name}: clusters"),
+            )?;
+        }
+        Ok(())
+    })?;
     let plots_s = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
@@ -365,35 +380,39 @@ pub fn run_cluster(args: &ClusterArgs) -> Result<(), MomError> {
         plots_s,
         total,
     )?;
-    let path = args.out.join("clusters.json");
-    dataset_file::write_atomic(&path, json.as_bytes())?;
+    let path = stage.target("clusters.json");
+    let tmp = stage.path("clusters.json");
+    stage.run(|| dataset_file::write_atomic(&tmp, json.as_bytes()))?;
     if let Some((dataset, _)) = input.dataset {
-        let labelled = args.out.join("labelled.momd");
+        let labelled = stage.target("labelled.momd");
+        let tmp = stage.path("labelled.momd");
         let warnings = report.warnings.clone();
-        dataset_file::save(&labelled, &dataset.with_clustering(clustering.clone())?)?;
+        stage.run(|| dataset_file::save(&tmp, &dataset.with_clustering(clustering.clone())?))?;
+        stage.commit()?;
         for w in &warnings {
-            eprintln!("mom: warning: {w}");
+            crate::note(format_args!("mom: warning: {w}"));
         }
-        eprintln!(
+        crate::note(format_args!(
             "{} clusters of {n} trajectories ({} segments in the filtration) in {:.2} s -> {} and {}",
             clustering.num_clusters,
             report.n_segments,
             total.elapsed().as_secs_f64(),
             path.display(),
             labelled.display()
-        );
+        ));
         return Ok(());
     }
+    stage.commit()?;
     for w in &report.warnings {
-        eprintln!("mom: warning: {w}");
+        crate::note(format_args!("mom: warning: {w}"));
     }
-    eprintln!(
+    crate::note(format_args!(
         "{} clusters of {n} trajectories ({} segments in the filtration) in {:.2} s -> {}",
         report.num_clusters,
         report.n_segments,
         total.elapsed().as_secs_f64(),
         path.display()
-    );
+    ));
     Ok(())
 }
 

@@ -1,6 +1,6 @@
 //! `mom generate`: datasets of solutions, with a progress bar.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use memory_of_motion::families::CartpoleFamily;
 use memory_of_motion::{
@@ -44,7 +44,7 @@ pub struct GenerateArgs {
     /// Seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Worker threads.
+    /// Worker threads (at most 4 times the machine's parallelism, and at most 256).
     #[arg(long, default_value_t = default_threads())]
     threads: usize,
     /// Output dataset file.
@@ -57,6 +57,31 @@ pub struct GenerateArgs {
 
 pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// The most `--threads` accepted: 4 times the machine's parallelism, at most
+/// [`memory_of_motion::MAX_THREADS`].
+pub fn max_threads() -> usize {
+    default_threads()
+        .saturating_mul(4)
+        .min(memory_of_motion::MAX_THREADS)
+}
+
+/// Refuses a `--threads` of 0 or over [`max_threads`].
+///
+/// # Errors
+/// [`MomError::InvalidInput`].
+pub fn check_threads(threads: usize) -> Result<(), MomError> {
+    let max = max_threads();
+    if threads == 0 || threads > max {
+        return Err(MomError::InvalidInput(format!(
+            "--threads {threads}: must be between 1 and {max} (4 times this machine's {} threads, at \
+             most {})",
+            default_threads(),
+            memory_of_motion::MAX_THREADS
+        )));
+    }
+    Ok(())
 }
 
 /// The family with the settings the options ask for. `--zero-start` and `--start-box` edit the cart-pole's
@@ -105,6 +130,27 @@ pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
         seed: args.seed,
         threads: args.threads,
     };
+    check_threads(args.threads)?;
+    for (name, v) in [
+        ("--starts", params.n_starts),
+        ("--per-start", params.solutions_per_start),
+        ("--max-attempts", params.max_attempts_per_start),
+        ("--max-iter", params.max_iter),
+    ] {
+        if v == 0 {
+            return Err(MomError::InvalidInput(format!(
+                "{name} 0: the run would produce no solution (must be at least 1)"
+            )));
+        }
+    }
+    // The outputs are checked before the work: a dataset file that cannot be written, or an --npy folder
+    // that cannot be made, fails now rather than after the whole run.
+    crate::output::check_output_file(&args.out)?;
+    let npy = args
+        .npy
+        .as_deref()
+        .map(crate::output::Staging::new)
+        .transpose()?;
     let bar = indicatif::ProgressBar::new(params.n_starts as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} starts ({eta})")
@@ -114,11 +160,30 @@ pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
     let t = std::time::Instant::now();
     let ds = generate(&*family, &params, &Bar(bar.clone()))?;
     bar.finish_and_clear();
-    dataset_file::save(&args.out, &ds)?;
-    if let Some(dir) = &args.npy {
-        ds.export_npy(dir)?;
+    if ds.is_empty() {
+        return Err(MomError::InvalidInput(format!(
+            "no solution accepted: {} attempts from {} starts, none accepted by the `{}` family's rule \
+             (raise --max-iter or --max-attempts); {} not written",
+            ds.n_attempts,
+            ds.n_starts,
+            ds.family,
+            args.out.display()
+        )));
     }
-    eprintln!(
+    // The .npy arrays go to a hidden folder first, then the dataset (atomically), then the arrays are
+    // moved into place: a failure leaves neither a dataset without its arrays nor arrays without it.
+    if let Some(mut stage) = npy {
+        let tmp = stage.path("states.npy");
+        let dir = tmp.parent().unwrap_or(Path::new(".")).to_path_buf();
+        stage.path("controls.npy");
+        stage.path("x0s.npy");
+        stage.run(|| ds.export_npy(&dir))?;
+        dataset_file::save(&args.out, &ds)?;
+        stage.commit()?;
+    } else {
+        dataset_file::save(&args.out, &ds)?;
+    }
+    crate::note(format_args!(
         "{} solutions from {} starts ({} attempts, acceptance {:.1}%) in {:.1} s -> {}",
         ds.len(),
         ds.n_starts,
@@ -126,6 +191,6 @@ pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
         100.0 * ds.acceptance_rate(),
         t.elapsed().as_secs_f64(),
         args.out.display()
-    );
+    ));
     Ok(())
 }

@@ -3,9 +3,13 @@
 //! `mom solve --problem paper-cartpole --x0 0.1,0.2,0,0 --json` solves one problem and prints the result.
 //! Errors go to standard error with exit code 2; a solve that does not converge is a result
 //! (`"converged": false` with its `reason`), not an error.
+//!
+//! Output never panics: a standard output that cannot be written (a full disk) is an error, exit 2; a
+//! closed pipe (`mom solve ... | head -c 10`) ends the program quietly with status 141 (128 + SIGPIPE, what
+//! the shell reports for a program killed by the signal); notes on standard error that cannot be written
+//! are dropped.
 
-#![allow(clippy::print_stdout, clippy::print_stderr)]
-
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -13,6 +17,7 @@ use memory_of_motion::{Family, MomError};
 
 mod cluster_cmd;
 mod generate_cmd;
+mod output;
 mod solve_cmd;
 mod train_cmd;
 mod warmstart_cmd;
@@ -75,6 +80,33 @@ impl memory_of_motion::Progress for Bar {
     }
 }
 
+/// Exit status after a closed pipe: 128 + SIGPIPE.
+const BROKEN_PIPE_STATUS: u8 = 141;
+
+/// Writes one line to standard output (flushed).
+///
+/// # Errors
+/// [`MomError::Io`] naming standard output.
+pub(crate) fn out_line(line: impl std::fmt::Display) -> Result<(), MomError> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")
+        .and_then(|()| out.flush())
+        .map_err(|source| MomError::Io {
+            path: "<standard output>".into(),
+            source,
+        })
+}
+
+/// Writes one line to standard error; a standard error that cannot be written is ignored.
+pub(crate) fn note(line: impl std::fmt::Display) {
+    let mut err = std::io::stderr().lock();
+    let _ = writeln!(err, "{line}");
+}
+
+fn is_broken_pipe(e: &MomError) -> bool {
+    matches!(e, MomError::Io { source, .. } if source.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -86,8 +118,9 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => ExitCode::from(BROKEN_PIPE_STATUS),
         Err(e) => {
-            eprintln!("mom: error: {e}");
+            note(format_args!("mom: error: {e}"));
             ExitCode::from(2)
         }
     }

@@ -79,9 +79,9 @@ pub fn run_solve(args: &SolveArgs) -> Result<(), MomError> {
         let text = serde_json::to_string(&report).map_err(|e| {
             MomError::InvalidInput(format!("cannot encode the result as JSON: {e}"))
         })?;
-        println!("{text}");
+        crate::out_line(format_args!("{text}"))?;
     } else {
-        println!(
+        crate::out_line(format_args!(
             "{} after {} iterations: cost {:.10e}, stop {:.3e} ({})",
             if report.converged {
                 "converged"
@@ -92,9 +92,9 @@ pub fn run_solve(args: &SolveArgs) -> Result<(), MomError> {
             report.cost,
             report.stop,
             report.reason_text
-        );
+        ))?;
         if let Some(x) = report.xs.last() {
-            println!("final state: {x:?}");
+            crate::out_line(format_args!("final state: {x:?}"))?;
         }
     }
     Ok(())

@@ -45,6 +45,8 @@ impl moe::TrainObserver for Log {
 }
 
 pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
+    // The model file's place is checked before the training.
+    crate::output::check_output_file(&args.out)?;
     let mut ds = dataset_file::load(&args.dataset)?;
     let family = Registry::builtin().family_of(&ds)?;
     let params = WarmStartParams::default().seeded(args.seed);
@@ -63,11 +65,11 @@ pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
         if ds.clustering.is_none() {
             bar.set_message("clustering with the family's defaults");
             let c = cluster(&ds, &family.cluster_options(ds.len()).threads(2))?;
-            eprintln!(
+            crate::note(format_args!(
                 "{} is not clustered: {} classes with the family's default options",
                 args.dataset.display(),
                 c.num_clusters
-            );
+            ));
             ds = ds.with_clustering(c)?;
         }
         WarmStartModel::train(&ds, &*family, &params, &mut Log(bar.clone()))?
@@ -75,12 +77,12 @@ pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
     bar.finish_and_clear();
     model.save(&args.out)?;
     let (moe, mlp) = model.parameter_counts();
-    eprintln!(
+    crate::note(format_args!(
         "trained on {} solutions of `{}` in {} classes (mixture {moe} parameters, MLP {mlp}) -> {}",
         ds.len(),
         ds.family,
         model.moe.n_clusters(),
         args.out.display()
-    );
+    ));
     Ok(())
 }

@@ -69,14 +69,17 @@ pub fn run_warmstart(args: &WarmstartArgs) -> Result<(), MomError> {
         });
     }
     if args.json {
-        println!("{out}");
+        crate::out_line(format_args!("{out}"))?;
     } else {
-        println!("{method} guess for `{}` from x0 = {x0:?}", model.family);
+        crate::out_line(format_args!(
+            "{method} guess for `{}` from x0 = {x0:?}",
+            model.family
+        ))?;
         if let Some(s) = out.get("solution") {
-            println!(
+            crate::out_line(format_args!(
                 "solved: converged {} after {} iterations, cost {}",
                 s["converged"], s["iterations"], s["cost"]
-            );
+            ))?;
         }
     }
     Ok(())
