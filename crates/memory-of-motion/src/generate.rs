@@ -67,6 +67,12 @@ impl GenerationParams {
                 });
             }
         }
+        if self.threads > MAX_THREADS {
+            return Err(MomError::InvalidParam {
+                name: "threads",
+                reason: format!("{} is more than the maximum of {MAX_THREADS}", self.threads),
+            });
+        }
         Ok(ValidGenerationParams(self.clone()))
     }
 }
@@ -143,10 +149,14 @@ fn solve_start(
     })
 }
 
+/// The most worker threads [`generate`] starts.
+pub const MAX_THREADS: usize = 256;
+
 /// Generates a dataset.
 ///
 /// # Errors
-/// [`MomError::InvalidParam`] for zero sizes, iterations or threads; errors of the family or the solver.
+/// [`MomError::InvalidParam`] for zero sizes, iterations or threads, or more than [`MAX_THREADS`] threads;
+/// errors of the family or the solver.
 pub fn generate(
     family: &dyn ProblemFamily,
     params: &GenerationParams,

@@ -77,7 +77,9 @@ pub use evaluate::{
     method_guesses, run_method, summarise, summarise_records, test_starts,
 };
 pub use family::{Family, Features, ProblemFamily};
-pub use generate::{GenerationParams, NoProgress, Progress, ValidGenerationParams, generate};
+pub use generate::{
+    GenerationParams, MAX_THREADS, NoProgress, Progress, ValidGenerationParams, generate,
+};
 pub use registry::{FamilyBuilder, FamilyEntry, Registry};
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve, with_bounds};
 pub use warmstart::{
