@@ -361,6 +361,22 @@ pub fn run_method(
     Ok((best, solution))
 }
 
+/// The local pool and the BoxFDDP parameters of an evaluation.
+fn pool_and_solver(
+    opts: &ValidEvaluationOptions,
+) -> Result<(rayon::ThreadPool, boxfddp::ValidParams), MomError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .map_err(|e| MomError::ThreadPool {
+            threads: opts.threads,
+            message: e.to_string(),
+        })?;
+    let mut sp = SolverParams::new(Variant::BoxFddp);
+    sp.max_iter = opts.max_iter;
+    Ok((pool, sp.check()?))
+}
+
 /// How one gate threshold does on validation starts ([`gate_threshold_sweep`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ThresholdScore {
@@ -406,16 +422,7 @@ pub fn gate_threshold_sweep(
             reason: "at least one, each in 1..=100".into(),
         });
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(valid.threads)
-        .build()
-        .map_err(|e| MomError::ThreadPool {
-            threads: valid.threads,
-            message: e.to_string(),
-        })?;
-    let mut sp = SolverParams::new(Variant::BoxFddp);
-    sp.max_iter = valid.max_iter;
-    let sp = sp.check()?;
+    let (pool, sp) = pool_and_solver(&valid)?;
     // Per start: the top expert's probability and run, and the second expert's run (if any).
     type Pair = (f64, RunRecord, Option<RunRecord>);
     let pairs: Vec<Result<Pair, MomError>> = pool.install(|| {
@@ -581,16 +588,7 @@ pub fn evaluate(
             got: model.family.clone(),
         });
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
-        .build()
-        .map_err(|e| MomError::ThreadPool {
-            threads: opts.threads,
-            message: e.to_string(),
-        })?;
-    let mut sp = SolverParams::new(Variant::BoxFddp);
-    sp.max_iter = opts.max_iter;
-    let sp = sp.check()?;
+    let (pool, sp) = pool_and_solver(&valid)?;
     let t = Instant::now();
     let done = AtomicUsize::new(0);
     let total = starts.len();

@@ -3,7 +3,6 @@
 use dynamics::crocoddyl_cartpole_problem;
 use ocp_core::nalgebra::DVector;
 use ocp_core::{Problem, Solution};
-use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -43,10 +42,7 @@ impl ProblemFamily for CrocoddylCartpoleFamily {
     }
 
     fn settings(&self) -> Result<String, MomError> {
-        serde_json::to_string(self).map_err(|e| MomError::BadSettings {
-            family: self.name().into(),
-            message: e.to_string(),
-        })
+        super::settings_json(self.name(), self)
     }
 
     fn nx(&self) -> usize {
@@ -70,16 +66,7 @@ impl ProblemFamily for CrocoddylCartpoleFamily {
     }
 
     fn sample_start(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {
-        self.start_box
-            .iter()
-            .map(|&h| {
-                if h > 0.0 {
-                    rng.random_range(-h..h)
-                } else {
-                    0.0
-                }
-            })
-            .collect()
+        super::sample_box(&self.start_box, rng)
     }
 
     fn accept(&self, _problem: &Problem, solution: &Solution) -> bool {

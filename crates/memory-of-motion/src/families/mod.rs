@@ -30,3 +30,29 @@ pub(crate) fn check_start(family: &str, nx: usize, x0: &[f64]) -> Result<(), Mom
     ocp_core::check_finite("x0", x0)?;
     Ok(())
 }
+
+/// A family's settings as JSON (what [`crate::ProblemFamily::settings`] records).
+pub(crate) fn settings_json<T: serde::Serialize>(
+    family: &str,
+    settings: &T,
+) -> Result<String, MomError> {
+    serde_json::to_string(settings).map_err(|e| MomError::BadSettings {
+        family: family.to_owned(),
+        message: e.to_string(),
+    })
+}
+
+/// A start uniform in the box `+-half_widths` around 0 (a zero half-width gives 0).
+pub(crate) fn sample_box(half_widths: &[f64], rng: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
+    use rand::RngExt;
+    half_widths
+        .iter()
+        .map(|&h| {
+            if h > 0.0 {
+                rng.random_range(-h..h)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}

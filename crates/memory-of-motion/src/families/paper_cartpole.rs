@@ -139,10 +139,7 @@ impl ProblemFamily for CartpoleFamily {
     }
 
     fn settings(&self) -> Result<String, MomError> {
-        serde_json::to_string(self).map_err(|e| MomError::BadSettings {
-            family: self.name().into(),
-            message: e.to_string(),
-        })
+        super::settings_json(self.name(), self)
     }
 
     fn nx(&self) -> usize {
@@ -166,16 +163,7 @@ impl ProblemFamily for CartpoleFamily {
     }
 
     fn sample_start(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {
-        self.start_box
-            .iter()
-            .map(|&h| {
-                if h > 0.0 {
-                    rng.random_range(-h..h)
-                } else {
-                    0.0
-                }
-            })
-            .collect()
+        super::sample_box(&self.start_box, rng)
     }
 
     fn initial_guess(

@@ -43,10 +43,7 @@ impl ProblemFamily for PaperQuadrotorFamily {
     }
 
     fn settings(&self) -> Result<String, MomError> {
-        serde_json::to_string(self).map_err(|e| MomError::BadSettings {
-            family: self.name().into(),
-            message: e.to_string(),
-        })
+        super::settings_json(self.name(), self)
     }
 
     fn nx(&self) -> usize {

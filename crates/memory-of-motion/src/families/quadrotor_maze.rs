@@ -233,10 +233,7 @@ impl ProblemFamily for QuadrotorMazeFamily {
     }
 
     fn settings(&self) -> Result<String, MomError> {
-        serde_json::to_string(&self.settings_struct()).map_err(|e| MomError::BadSettings {
-            family: self.name().into(),
-            message: e.to_string(),
-        })
+        super::settings_json(self.name(), &self.settings_struct())
     }
 
     fn nx(&self) -> usize {
