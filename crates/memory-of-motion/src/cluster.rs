@@ -14,8 +14,10 @@ use crate::{Dataset, Features, MomError, ProblemFamily, Registry};
 
 /// The topological classes of a dataset's solutions and what produced them.
 ///
-/// Stored in the dataset file ([`Dataset::clustering`]); written as the core of `clusters.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Stored in the dataset file ([`Dataset::clustering`]); written as the core of `clusters.json`. Two
+/// clusterings are equal when everything but the run's report is (a clustering read back from a file equals
+/// the one that was written).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Clustering {
     /// Number of classes (accepted H1 bars + 1, capped to the number of solutions).
     pub num_clusters: usize,
@@ -34,6 +36,18 @@ pub struct Clustering {
     /// The full report of the run that made it (H0, timings, warnings); not stored in files.
     #[serde(skip)]
     pub report: Option<ClusterReport>,
+}
+
+impl PartialEq for Clustering {
+    fn eq(&self, other: &Self) -> bool {
+        self.num_clusters == other.num_clusters
+            && self.labels == other.labels
+            && self.h1 == other.h1
+            && self.h1_lifetimes == other.h1_lifetimes
+            && self.separating_distance == other.separating_distance
+            && self.features == other.features
+            && self.options == other.options
+    }
 }
 
 impl Clustering {

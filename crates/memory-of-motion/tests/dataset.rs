@@ -187,6 +187,7 @@ fn a_clustered_dataset_keeps_its_classes_through_the_file() {
     assert_eq!(got.h1, c.h1);
     assert_eq!(got.options, c.options);
     assert!(got.report.is_none(), "the run's report is not stored");
+    assert_eq!(back, ds, "equal once read back, the report aside");
     // The registry rebuilds the zero-start family from the recorded settings.
     let f = memory_of_motion::Registry::builtin()
         .family_of(&back)
