@@ -1,20 +1,11 @@
 //! `mom solve` end to end: results as Crocoddyl's on oracle cases, clear errors with exit code 2.
 
+mod common;
+use common::mom;
+
 use std::process::Command;
 
 use serde_json::Value;
-
-fn mom(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mom"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn solve_json(args: &[&str]) -> Value {
     let (code, out, err) = mom(args);

@@ -1,18 +1,7 @@
 //! `mom train` and `mom warmstart` from the project's dataset files, with clear errors on bad input.
 
-use std::process::Command;
-
-fn mom(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mom"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::mom;
 
 #[test]
 fn train_then_warmstart_and_refusals() {

@@ -2,22 +2,13 @@
 //! before the work, and runs that would do nothing are refused. Every test runs the real `mom` binary
 //! (or the library decoder) and checks for a clean non-zero exit: never 101 (panic) or 134 (abort).
 
+mod common;
+use common::mom;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use memory_of_motion::dataset_file;
-
-fn mom(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mom"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 struct TempDir(PathBuf);
 
