@@ -94,6 +94,21 @@ impl ClusterOptions {
         self.distance.n_threads
     }
 
+    /// The distance options for a set of preprocessed trajectories: [`ClusterOptions::distance`] with
+    /// the absolute [`ClusterOptions::join_tolerance`], when given, turned into the relative tolerance
+    /// that gives it on this set (the relative one is scaled by the set's bounding-box diagonal).
+    pub fn distance_options_for(&self, p: &Polylines) -> DistanceOptions {
+        let join_rel_tolerance = match self.join_tolerance {
+            Some(abs) if p.scale() > 0.0 => abs / p.scale(),
+            Some(_) => 0.0,
+            None => self.distance.join_rel_tolerance,
+        };
+        DistanceOptions {
+            join_rel_tolerance,
+            ..self.distance
+        }
+    }
+
     /// Checks the options that do not depend on the data (the preprocessing's are checked when it runs
     /// on the trajectories) into [`ValidClusterOptions`]. [`cluster_trajectories`] checks its options so.
     ///
@@ -329,16 +344,8 @@ pub fn cluster_trajectories_observed(
         opts.filtration_trajectory_stride,
         opts.filtration_knot_stride,
     )?;
-    // The relative tolerance that gives the absolute one on each set (their bounding boxes differ).
-    let rel_for = |p: &Polylines| match opts.join_tolerance {
-        Some(abs) if p.scale() > 0.0 => abs / p.scale(),
-        Some(_) => 0.0,
-        None => opts.distance.join_rel_tolerance,
-    };
-    let dist_opts_for = |p: &Polylines| DistanceOptions {
-        join_rel_tolerance: rel_for(p),
-        ..opts.distance
-    };
+    let rel_for = |p: &Polylines| opts.distance_options_for(p).join_rel_tolerance;
+    let dist_opts_for = |p: &Polylines| opts.distance_options_for(p);
     let (join_starts, join_ends) = (opts.distance.join_starts, opts.distance.join_ends);
     let joins = count_joined_pairs(&subset, join_starts, join_ends, rel_for(&subset))?;
     if join_starts == JoinMode::Auto

@@ -70,6 +70,7 @@ mod cohomology;
 mod complex;
 mod edge_collapse;
 mod error;
+mod greedy_permutation;
 mod heap_entry;
 #[cfg(feature = "cli")]
 pub mod input;
@@ -88,6 +89,9 @@ mod value;
 
 pub use barcodes::{Barcodes, Cocycle, CocycleEntry, Interval};
 pub use error::RipserError;
+pub use greedy_permutation::{
+    GreedyPermutation, PermutationSource, greedy_permutation, point_cloud_distances,
+};
 pub use options::{DEFAULT_MEMORY_CAP_BYTES, DenseStorage, MAX_MODULUS, RipsOptions};
 pub use rips::{
     enclosing_radius, rips, rips_full, rips_lower_f32, rips_lower_f64, rips_point_cloud,

@@ -149,6 +149,21 @@ pub(crate) fn point_cloud_lower(
     coords: &[f64],
     metric: Metric,
 ) -> Result<Vec<f64>, RipserError> {
+    check_point_cloud(n_points, ambient_dim, coords)?;
+    // The raw distances are dropped once validated (one copy of the matrix in memory).
+    validate_lower(
+        n_points,
+        &metric_lower(n_points, ambient_dim, coords, metric),
+    )
+}
+
+/// A point cloud's shape and coordinates checked: at least one point, `n_points * ambient_dim`
+/// finite coordinates.
+pub(crate) fn check_point_cloud(
+    n_points: usize,
+    ambient_dim: usize,
+    coords: &[f64],
+) -> Result<(), RipserError> {
     if n_points == 0 {
         return Err(RipserError::EmptyInput);
     }
@@ -171,11 +186,7 @@ pub(crate) fn point_cloud_lower(
             });
         }
     }
-    // The raw distances are dropped once validated (one copy of the matrix in memory).
-    validate_lower(
-        n_points,
-        &metric_lower(n_points, ambient_dim, coords, metric),
-    )
+    Ok(())
 }
 
 /// The edges with their vertices and lengths checked, self-loops dropped and `-0.0` made `0.0`.
@@ -283,17 +294,22 @@ fn metric_lower(n: usize, dim: usize, coords: &[f64], metric: Metric) -> Vec<f64
     for i in 0..n {
         let a = &coords[i * dim..(i + 1) * dim];
         for j in 0..i {
-            let b = &coords[j * dim..(j + 1) * dim];
-            let pairs = a.iter().zip(b);
-            lower.push(match metric {
-                Metric::Euclidean => {
-                    let s: f64 = pairs.map(|(x, y)| (x - y) * (x - y)).sum();
-                    s.sqrt()
-                }
-                Metric::Manhattan => pairs.map(|(x, y)| (x - y).abs()).sum(),
-                Metric::Chebyshev => pairs.map(|(x, y)| (x - y).abs()).fold(0.0, f64::max),
-            });
+            lower.push(metric_distance(a, &coords[j * dim..(j + 1) * dim], metric));
         }
     }
     lower
+}
+
+/// The distance of `metric` between two points (Euclidean: squares summed in coordinate order,
+/// then the square root).
+pub(crate) fn metric_distance(a: &[f64], b: &[f64], metric: Metric) -> f64 {
+    let pairs = a.iter().zip(b);
+    match metric {
+        Metric::Euclidean => {
+            let s: f64 = pairs.map(|(x, y)| (x - y) * (x - y)).sum();
+            s.sqrt()
+        }
+        Metric::Manhattan => pairs.map(|(x, y)| (x - y).abs()).sum(),
+        Metric::Chebyshev => pairs.map(|(x, y)| (x - y).abs()).fold(0.0, f64::max),
+    }
 }
