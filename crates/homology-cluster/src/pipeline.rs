@@ -132,13 +132,19 @@ impl ClusterOptions {
         if self.distance.n_threads == 0 {
             return bad("n_threads", "must be >= 1".into());
         }
-        for (name, v) in [
-            ("cutoff_ratio", self.half_life.cutoff_ratio),
-            ("min_lifetime", self.half_life.min_lifetime),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, format!("{v}; must be finite and >= 0"));
-            }
+        let ratio = self.half_life.cutoff_ratio;
+        if !(0.0..=1.0).contains(&ratio) {
+            return bad(
+                "cutoff_ratio",
+                format!("{ratio}; must be in [0, 1] (a fraction of the previous accepted lifetime)"),
+            );
+        }
+        let min_lifetime = self.half_life.min_lifetime;
+        if !(min_lifetime.is_finite() && min_lifetime >= 0.0) {
+            return bad(
+                "min_lifetime",
+                format!("{min_lifetime}; must be finite and >= 0"),
+            );
         }
         if self.filtration_trajectory_stride == 0 {
             return bad("filtration_trajectory_stride", "must be >= 1".into());
@@ -523,11 +529,13 @@ mod tests {
         let ok = ClusterOptions::default();
         assert_eq!(*ok.check().unwrap(), ok);
         type Edit = fn(&mut ClusterOptions);
-        let cases: [(&str, Edit); 9] = [
+        let cases: [(&str, Edit); 11] = [
             ("max_dim", |o| o.max_dim = 0),
             ("join_tolerance", |o| o.join_tolerance = Some(f64::NAN)),
             ("n_threads", |o| o.distance.n_threads = 0),
             ("cutoff_ratio", |o| o.half_life.cutoff_ratio = -1.0),
+            ("cutoff_ratio", |o| o.half_life.cutoff_ratio = 2.0),
+            ("cutoff_ratio", |o| o.half_life.cutoff_ratio = f64::NAN),
             ("min_lifetime", |o| o.half_life.min_lifetime = f64::INFINITY),
             ("filtration_trajectory_stride", |o| {
                 o.filtration_trajectory_stride = 0;

@@ -159,6 +159,12 @@ def ripser(
             dm = _native.point_cloud_distances(data, metric)
             dperm2all = dm
         n = dm.shape[0]
+        nan = np.argwhere(np.isnan(dm))
+        if len(nan):
+            i, j = nan[0]
+            raise _native.MemoryOfMotionError(
+                f"the distance matrix is NaN at row {i}, column {j}; distances must be numbers (inf: no edge)"
+            )
         if np.any(np.diagonal(dm) != 0):
             raise _native.MemoryOfMotionError(
                 "the distance matrix has a nonzero diagonal: vertex births (ripser.py's lower-star "

@@ -1,0 +1,142 @@
+"""memory_of_motion.ripser against ripser.py and giotto-ph, on the same arrays, in one run.
+
+In-process call time of each library's Python entry point (the median of ``--reps`` calls after one
+untimed call), identical diagrams checked on every input. Inputs: random point clouds and the segment
+distance matrices of the paper's systems' trajectories (1000 and 2500 segments). Writes a JSON file and
+prints a table of ratios.
+
+    python crates/memory-of-motion-py/python/benchmarks/bench_ripser.py --out results/python-bench.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from typing import Any, Callable, Dict, List
+
+import numpy as np
+
+import memory_of_motion as mom
+
+
+def _sorted(d: np.ndarray) -> np.ndarray:
+    d = np.asarray(d, dtype=np.float64).reshape(-1, 2)
+    return d[np.lexsort((d[:, 1], d[:, 0]))]
+
+
+def _same(a: List[np.ndarray], b: List[np.ndarray]) -> bool:
+    return len(a) == len(b) and all(
+        _sorted(x).shape == _sorted(y).shape and np.array_equal(_sorted(x), _sorted(y)) for x, y in zip(a, b)
+    )
+
+
+def _time(f: Callable[[], Any], reps: int) -> float:
+    f()
+    ts = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def two_way_paths(rng: np.random.Generator, n: int, knots: int) -> np.ndarray:
+    """Paths around a hole, above and below (the shape of the paper's cart-pole and maze memories)."""
+    t = np.linspace(0.0, 1.0, knots)
+    out = []
+    for k in range(n):
+        h = (1.0 if k % 2 else -1.0) * rng.uniform(0.8, 1.2)
+        y0 = rng.uniform(-0.3, 0.3)
+        x = -2.0 + 4.0 * t + 0.02 * rng.standard_normal(knots)
+        y = y0 * (1 - t) + h * np.sin(np.pi * t) + 0.05 * rng.standard_normal(knots)
+        z = 0.3 * rng.standard_normal() * np.sin(2 * np.pi * t)
+        out.append(np.column_stack([x, y, z]))
+    return np.stack(out)
+
+
+def inputs(rng: np.random.Generator) -> Dict[str, Dict[str, Any]]:
+    cases: Dict[str, Dict[str, Any]] = {}
+    for n, dim in [(500, 2), (1000, 3), (300, 8)]:
+        cases[f"cloud_{n}x{dim}"] = {"X": rng.standard_normal((n, dim)), "distance_matrix": False, "maxdim": 1}
+    cases["cloud_150x4_h2"] = {"X": rng.standard_normal((150, 4)), "distance_matrix": False, "maxdim": 2}
+    for segments, (n, knots) in [(1000, (40, 26)), (2500, (100, 26))]:
+        D = mom.segment_distance_matrix(two_way_paths(rng, n, knots))
+        assert D.shape == (segments, segments)
+        cases[f"segments_{segments}"] = {"X": D, "distance_matrix": True, "maxdim": 1}
+    return cases
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--reps", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", help="write the results as JSON here")
+    a = p.parse_args()
+
+    import ripser as ripser_py
+    from gph import ripser_parallel
+
+    rng = np.random.default_rng(a.seed)
+    rows = []
+    for name, c in inputs(rng).items():
+        X, dm, maxdim = c["X"], c["distance_matrix"], c["maxdim"]
+        ours = lambda: mom.ripser(X, maxdim=maxdim, distance_matrix=dm)  # noqa: E731
+        ours_c = lambda: mom.ripser(X, maxdim=maxdim, distance_matrix=dm, collapse_edges=True)  # noqa: E731
+        theirs = lambda: ripser_py.ripser(X, maxdim=maxdim, distance_matrix=dm)  # noqa: E731
+        giotto = lambda: ripser_parallel(X, maxdim=maxdim, metric="precomputed" if dm else "euclidean", n_threads=1)  # noqa: E731
+        ref = theirs()["dgms"]
+        same = {
+            "ours": _same(ours()["dgms"], ref),
+            "ours_collapse": _same(ours_c()["dgms"], ref),
+            "giotto": _same(giotto()["dgms"], ref),
+        }
+        t = {k: _time(f, a.reps) for k, f in
+             [("ripser_py", theirs), ("giotto_ph", giotto), ("ours", ours), ("ours_collapse", ours_c)]}
+        best = min(t["ours"], t["ours_collapse"])
+        row = {
+            "input": name,
+            "n": int(X.shape[0]),
+            "maxdim": maxdim,
+            "seconds": t,
+            "identical_diagrams": same,
+            "speedup_vs_ripser_py": t["ripser_py"] / t["ours"],
+            "speedup_vs_ripser_py_collapse": t["ripser_py"] / t["ours_collapse"],
+            "speedup_vs_giotto_ph": t["giotto_ph"] / t["ours"],
+            "speedup_vs_giotto_ph_collapse": t["giotto_ph"] / t["ours_collapse"],
+            "best_speedup_vs_ripser_py": t["ripser_py"] / best,
+            "best_speedup_vs_giotto_ph": t["giotto_ph"] / best,
+        }
+        rows.append(row)
+        print(
+            f"{name:<16} ripser.py {t['ripser_py']:8.3f}s  giotto-ph {t['giotto_ph']:8.3f}s  "
+            f"ours {t['ours']:8.3f}s  ours+collapse {t['ours_collapse']:8.3f}s  "
+            f"x ripser.py {row['speedup_vs_ripser_py']:5.1f} / {row['speedup_vs_ripser_py_collapse']:5.1f}  "
+            f"x giotto {row['speedup_vs_giotto_ph']:5.2f} / {row['speedup_vs_giotto_ph_collapse']:5.2f}  "
+            f"same {same}",
+            flush=True,
+        )
+    result = {
+        "format": "memory-of-motion python ripser benchmark",
+        "version": 1,
+        "machine": platform.platform(),
+        "python": platform.python_version(),
+        "reps": a.reps,
+        "seed": a.seed,
+        "rows": rows,
+    }
+    if a.out:
+        import os
+        import tempfile
+
+        d = os.path.dirname(os.path.abspath(a.out))
+        os.makedirs(d, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            json.dump(result, f, indent=2)
+        os.replace(tmp, a.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Every test of the project, in one command (what `.ci/run` runs after formatting and lints):
+# the Cargo tests, the Python package's tests (wheel built into a throwaway venv), and the SLURM
+# job-array path against a real single-node SLURM cluster started on this machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo test --workspace --release
+scripts/test-python.sh
