@@ -49,28 +49,51 @@ def two_way_paths(rng: np.random.Generator, n: int, knots: int) -> np.ndarray:
     for k in range(n):
         h = (1.0 if k % 2 else -1.0) * rng.uniform(0.8, 1.2)
         y0 = rng.uniform(-0.3, 0.3)
-        x = -2.0 + 4.0 * t + 0.02 * rng.standard_normal(knots)
-        y = y0 * (1 - t) + h * np.sin(np.pi * t) + 0.05 * rng.standard_normal(knots)
+        x = -2.0 + 4.0 * t
+        y = y0 * (1 - t) + h * np.sin(np.pi * t)
         z = 0.3 * rng.standard_normal() * np.sin(2 * np.pi * t)
         out.append(np.column_stack([x, y, z]))
     return np.stack(out)
 
 
-def inputs(rng: np.random.Generator) -> Dict[str, Dict[str, Any]]:
+def cartpole_states(rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` solutions of the paper's cart-pole swing-up from random starts (Box-FDDP), in the clustering's
+    SO(2) form ``[x, cos th, sin th, xd / 10, thd / 10]``."""
+    half = np.array([1.0, np.pi, 1.0, np.pi / 2])
+    out = []
+    while len(out) < n:
+        r = mom.solve("paper-cartpole", rng.uniform(-half, half))
+        if r["converged"]:
+            xs = r["xs"]
+            out.append(np.column_stack(
+                [xs[:, 0], np.cos(xs[:, 1]), np.sin(xs[:, 1]), 0.1 * xs[:, 2], 0.1 * xs[:, 3]]
+            ))
+    return np.stack(out)
+
+
+def inputs(rng: np.random.Generator, quick: bool) -> Dict[str, Dict[str, Any]]:
     cases: Dict[str, Dict[str, Any]] = {}
     for n, dim in [(500, 2), (1000, 3), (300, 8)]:
         cases[f"cloud_{n}x{dim}"] = {"X": rng.standard_normal((n, dim)), "distance_matrix": False, "maxdim": 1}
     cases["cloud_150x4_h2"] = {"X": rng.standard_normal((150, 4)), "distance_matrix": False, "maxdim": 2}
+    # Segment matrices as the clustering builds them (consecutive segments at 0, shared ends joined):
+    # smooth paths around a hole, and real cart-pole solutions resampled to 26 knots.
     for segments, (n, knots) in [(1000, (40, 26)), (2500, (100, 26))]:
         D = mom.segment_distance_matrix(two_way_paths(rng, n, knots))
         assert D.shape == (segments, segments)
-        cases[f"segments_{segments}"] = {"X": D, "distance_matrix": True, "maxdim": 1}
+        cases[f"paths_segments_{segments}"] = {"X": D, "distance_matrix": True, "maxdim": 1}
+    if not quick:
+        D = mom.segment_distance_matrix(cartpole_states(rng, 40), resample=26)
+        assert D.shape == (1000, 1000)
+        cases["cartpole_segments_1000"] = {"X": D, "distance_matrix": True, "maxdim": 1}
     return cases
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--reps", type=int, default=5)
+    p.add_argument("--slow-reps", type=int, default=1, help="timed calls on inputs where one call exceeds 5 s")
+    p.add_argument("--quick", action="store_true", help="leave out the real cart-pole segment matrix")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="write the results as JSON here")
     a = p.parse_args()
@@ -80,20 +103,26 @@ def main() -> None:
 
     rng = np.random.default_rng(a.seed)
     rows = []
-    for name, c in inputs(rng).items():
+    for name, c in inputs(rng, a.quick).items():
         X, dm, maxdim = c["X"], c["distance_matrix"], c["maxdim"]
         ours = lambda: mom.ripser(X, maxdim=maxdim, distance_matrix=dm)  # noqa: E731
         ours_c = lambda: mom.ripser(X, maxdim=maxdim, distance_matrix=dm, collapse_edges=True)  # noqa: E731
         theirs = lambda: ripser_py.ripser(X, maxdim=maxdim, distance_matrix=dm)  # noqa: E731
-        giotto = lambda: ripser_parallel(X, maxdim=maxdim, metric="precomputed" if dm else "euclidean", n_threads=1)  # noqa: E731
+        metric = "precomputed" if dm else "euclidean"
+        giotto = lambda: ripser_parallel(X, maxdim=maxdim, metric=metric, n_threads=1)  # noqa: E731
+        giotto_c = lambda: ripser_parallel(X, maxdim=maxdim, metric=metric, n_threads=1, collapse_edges=True)  # noqa: E731
+        t0 = time.perf_counter()
         ref = theirs()["dgms"]
+        reps = a.reps if time.perf_counter() - t0 < 5.0 else a.slow_reps
         same = {
             "ours": _same(ours()["dgms"], ref),
             "ours_collapse": _same(ours_c()["dgms"], ref),
             "giotto": _same(giotto()["dgms"], ref),
+            "giotto_collapse": _same(giotto_c()["dgms"], ref),
         }
-        t = {k: _time(f, a.reps) for k, f in
-             [("ripser_py", theirs), ("giotto_ph", giotto), ("ours", ours), ("ours_collapse", ours_c)]}
+        t = {k: _time(f, reps) for k, f in
+             [("ripser_py", theirs), ("giotto_ph", giotto), ("giotto_ph_collapse", giotto_c),
+              ("ours", ours), ("ours_collapse", ours_c)]}
         best = min(t["ours"], t["ours_collapse"])
         row = {
             "input": name,
@@ -104,13 +133,13 @@ def main() -> None:
             "speedup_vs_ripser_py": t["ripser_py"] / t["ours"],
             "speedup_vs_ripser_py_collapse": t["ripser_py"] / t["ours_collapse"],
             "speedup_vs_giotto_ph": t["giotto_ph"] / t["ours"],
-            "speedup_vs_giotto_ph_collapse": t["giotto_ph"] / t["ours_collapse"],
+            "speedup_vs_giotto_ph_collapse": t["giotto_ph_collapse"] / t["ours_collapse"],
             "best_speedup_vs_ripser_py": t["ripser_py"] / best,
-            "best_speedup_vs_giotto_ph": t["giotto_ph"] / best,
+            "best_speedup_vs_giotto_ph": min(t["giotto_ph"], t["giotto_ph_collapse"]) / best,
         }
         rows.append(row)
         print(
-            f"{name:<16} ripser.py {t['ripser_py']:8.3f}s  giotto-ph {t['giotto_ph']:8.3f}s  "
+            f"{name:<22} ripser.py {t['ripser_py']:8.3f}s  giotto-ph {t['giotto_ph']:8.3f}s / {t['giotto_ph_collapse']:8.3f}s  "
             f"ours {t['ours']:8.3f}s  ours+collapse {t['ours_collapse']:8.3f}s  "
             f"x ripser.py {row['speedup_vs_ripser_py']:5.1f} / {row['speedup_vs_ripser_py_collapse']:5.1f}  "
             f"x giotto {row['speedup_vs_giotto_ph']:5.2f} / {row['speedup_vs_giotto_ph_collapse']:5.2f}  "
@@ -123,6 +152,7 @@ def main() -> None:
         "machine": platform.platform(),
         "python": platform.python_version(),
         "reps": a.reps,
+        "slow_reps": a.slow_reps,
         "seed": a.seed,
         "rows": rows,
     }
