@@ -87,40 +87,80 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
-/// Encodes a dataset into the file format.
-///
-/// # Errors
-/// [`MomError::BadFile`] if encoding fails.
-pub fn encode(dataset: &Dataset) -> Result<Vec<u8>, MomError> {
+/// A kind of file in the project's container format: its magic bytes, the versions this build reads, and
+/// the word messages use for it ("dataset", "shard", "checkpoint").
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FileKind {
+    /// The 8 magic bytes.
+    pub magic: &'static [u8; 8],
+    /// The word for the kind in messages.
+    pub what: &'static str,
+    /// The version written.
+    pub version: u32,
+    /// The oldest version read.
+    pub oldest: u32,
+}
+
+/// The dataset file kind.
+pub(crate) const DATASET_KIND: FileKind = FileKind {
+    magic: MAGIC,
+    what: "dataset",
+    version: DATASET_FORMAT_VERSION,
+    oldest: 1,
+};
+
+/// The kinds of file of this crate's container format, to say what a file of the wrong kind is.
+const KNOWN_MAGICS: [(&[u8; 8], &str); 3] = [
+    (MAGIC, "a dataset file"),
+    (crate::shard::SHARD_MAGIC, "a shard file"),
+    (crate::shard::CHECKPOINT_MAGIC, "a checkpoint file"),
+];
+
+/// Encodes `value` with bincode into a file of `kind`: header (magic, version, length, checksum) and payload.
+pub(crate) fn encode_kind<T: serde::Serialize>(
+    kind: FileKind,
+    value: &T,
+) -> Result<Vec<u8>, MomError> {
     let payload =
-        bincode::serde::encode_to_vec(dataset, bincode::config::standard()).map_err(|e| {
+        bincode::serde::encode_to_vec(value, bincode::config::standard()).map_err(|e| {
             MomError::BadFile {
-                path: "<dataset>".into(),
-                message: format!("cannot encode the dataset: {e}"),
+                path: format!("<{}>", kind.what).into(),
+                message: format!("cannot encode the {}: {e}", kind.what),
             }
         })?;
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&DATASET_FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(kind.magic);
+    out.extend_from_slice(&kind.version.to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
     out.extend_from_slice(&payload);
     Ok(out)
 }
 
-/// Decodes the file format (`path` names the file in messages).
-///
-/// # Errors
-/// [`MomError::BadFile`] saying what is wrong.
-pub fn decode(path: &Path, bytes: &[u8]) -> Result<Dataset, MomError> {
+/// Checks the header of a file of `kind` and returns its version and payload (checksum verified).
+pub(crate) fn open_kind<'a>(
+    kind: FileKind,
+    path: &Path,
+    bytes: &'a [u8],
+) -> Result<(u32, &'a [u8]), MomError> {
     let bad = |message: String| MomError::BadFile {
         path: path.to_path_buf(),
         message,
     };
-    if bytes.len() < 8 || &bytes[..8] != MAGIC {
-        return Err(bad(
-            "not a memory-of-motion dataset file (bad magic bytes)".into()
-        ));
+    if bytes.len() < 8 || &bytes[..8] != kind.magic {
+        if let Some((_, other)) = KNOWN_MAGICS
+            .iter()
+            .find(|(m, _)| bytes.len() >= 8 && &bytes[..8] == *m)
+        {
+            return Err(bad(format!(
+                "{other}, not a memory-of-motion {} file",
+                kind.what
+            )));
+        }
+        return Err(bad(format!(
+            "not a memory-of-motion {} file (bad magic bytes)",
+            kind.what
+        )));
     }
     if bytes.len() < HEADER_LEN {
         return Err(bad(format!(
@@ -136,9 +176,15 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Dataset, MomError> {
         u64::from_le_bytes(b)
     };
     let version = u32_at(8);
-    if version != DATASET_FORMAT_VERSION && version != 1 {
+    if version < kind.oldest || version > kind.version {
+        let reads = if kind.oldest == kind.version {
+            format!("version {}", kind.version)
+        } else {
+            format!("versions {} to {}", kind.oldest, kind.version)
+        };
         return Err(bad(format!(
-            "dataset format version {version}; this build reads versions 1 to {DATASET_FORMAT_VERSION}"
+            "{} format version {version}; this build reads {reads}",
+            kind.what
         )));
     }
     let len = u64_at(12);
@@ -158,15 +204,48 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Dataset, MomError> {
     if fnv1a(payload) != u64_at(20) {
         return Err(bad("corrupt: checksum mismatch".into()));
     }
-    let (dataset, used): (Dataset, usize) = if version == 1 {
-        let (d, used) = decode_payload::<DatasetV1>(payload).map_err(bad)?;
-        (d.into(), used)
-    } else {
-        decode_payload(payload).map_err(bad)?
+    Ok((version, payload))
+}
+
+/// Decodes a whole bincode payload (bounded, see the module's documentation) of the file `path`.
+pub(crate) fn decode_whole<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    payload: &[u8],
+) -> Result<T, MomError> {
+    let bad = |message: String| MomError::BadFile {
+        path: path.to_path_buf(),
+        message,
     };
+    let (value, used) = decode_payload::<T>(payload).map_err(bad)?;
     if used != payload.len() {
         return Err(bad("corrupt payload: unused bytes".into()));
     }
+    Ok(value)
+}
+
+/// Encodes a dataset into the file format.
+///
+/// # Errors
+/// [`MomError::BadFile`] if encoding fails.
+pub fn encode(dataset: &Dataset) -> Result<Vec<u8>, MomError> {
+    encode_kind(DATASET_KIND, dataset)
+}
+
+/// Decodes the file format (`path` names the file in messages).
+///
+/// # Errors
+/// [`MomError::BadFile`] saying what is wrong.
+pub fn decode(path: &Path, bytes: &[u8]) -> Result<Dataset, MomError> {
+    let bad = |message: String| MomError::BadFile {
+        path: path.to_path_buf(),
+        message,
+    };
+    let (version, payload) = open_kind(DATASET_KIND, path, bytes)?;
+    let dataset: Dataset = if version == 1 {
+        decode_whole::<DatasetV1>(path, payload)?.into()
+    } else {
+        decode_whole(path, payload)?
+    };
     if dataset.nx > MAX_DIM || dataset.nu > MAX_DIM || dataset.horizon > MAX_HORIZON {
         return Err(bad(format!(
             "implausible shape nx = {}, nu = {}, horizon = {} (at most {MAX_DIM}, {MAX_DIM} and \

@@ -168,7 +168,64 @@ pub enum MomError {
         /// The method.
         method: Method,
     },
+    /// A shard given as `I/N` (or built from numbers) that is not one.
+    #[error("shard `{given}`: {reason} (expected I/N with 0 <= I < N, e.g. 2/8)")]
+    BadShardSpec {
+        /// What was given.
+        given: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// An environment variable (a SLURM job array's) with a value that cannot be used.
+    #[error("{variable}={value}: {reason}")]
+    BadEnvironment {
+        /// The variable.
+        variable: &'static str,
+        /// Its value.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// A shard that cannot be merged with the others.
+    #[error("{path}: cannot merge: {reason}")]
+    ShardMerge {
+        /// The shard's file (or label).
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// Shards of the run that were not given to the merge.
+    #[error("cannot merge: {} of the run's {count} shards missing: {}", missing.len(), list_shards(missing, *count))]
+    ShardsMissing {
+        /// The run's shard count.
+        count: usize,
+        /// The indices of the missing shards.
+        missing: Vec<usize>,
+    },
+    /// A checkpoint of another run where this run would resume from (it is left untouched).
+    #[error(
+        "{path}: a checkpoint of another run, not resumed and not overwritten: {reason}; remove it, or checkpoint elsewhere, to start afresh"
+    )]
+    CheckpointMismatch {
+        /// The checkpoint.
+        path: PathBuf,
+        /// How it differs.
+        reason: String,
+    },
     /// A command-line or API input is invalid.
     #[error("{0}")]
     InvalidInput(String),
+}
+
+/// `i/count` for the first 20 indices, then how many more.
+fn list_shards(indices: &[usize], count: usize) -> String {
+    let mut s: Vec<String> = indices
+        .iter()
+        .take(20)
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if indices.len() > 20 {
+        s.push(format!("and {} more", indices.len() - 20));
+    }
+    s.join(", ")
 }

@@ -3,17 +3,14 @@
 //!
 //! Start states are drawn first, in order, from the seed's main stream; each start then gets its own random
 //! stream (ChaCha8 stream `1 + start index`), so the result does not depend on the number of threads or on
-//! scheduling. Workers keep one solver each (its workspace is reused).
-
-use std::sync::atomic::{AtomicUsize, Ordering};
+//! scheduling, or on the sharding of the run ([`crate::shard`]).
 
 use boxfddp::{BoxFddp, SolverParams, Variant};
 use ocp_core::{NoObserver, Solution, Solver};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 
-use crate::{Dataset, MomError, ProblemFamily};
+use crate::{Dataset, MomError, ProblemFamily, ShardSpec};
 
 /// Sizes and limits of a generation run.
 ///
@@ -112,13 +109,14 @@ impl Progress for NoProgress {
     fn observe(&self, _done: usize, _total: usize) {}
 }
 
-struct StartResult {
-    x0: Vec<f64>,
-    solutions: Vec<Solution>,
-    attempts: usize,
+pub(crate) struct StartResult {
+    pub(crate) x0: Vec<f64>,
+    pub(crate) solutions: Vec<Solution>,
+    pub(crate) attempts: usize,
 }
 
-fn solve_start(
+/// Solves one start with its own random stream (ChaCha8 stream `1 + index` of the seed).
+pub(crate) fn solve_start(
     family: &dyn ProblemFamily,
     params: &GenerationParams,
     index: usize,
@@ -152,7 +150,8 @@ fn solve_start(
 /// The most worker threads [`generate`] starts.
 pub const MAX_THREADS: usize = 256;
 
-/// Generates a dataset.
+/// Generates a dataset: the whole run as one shard ([`crate::generate_shard`] of [`ShardSpec::whole`]),
+/// merged ([`crate::merge`]), so that the merge of any sharding of the run is this dataset, byte for byte.
 ///
 /// # Errors
 /// [`MomError::InvalidParam`] for zero sizes, iterations or threads, or more than [`MAX_THREADS`] threads;
@@ -162,71 +161,6 @@ pub fn generate(
     params: &GenerationParams,
     progress: &dyn Progress,
 ) -> Result<Dataset, MomError> {
-    let valid = params.check()?;
-    let params: &GenerationParams = &valid;
-    let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-    let starts: Vec<Vec<f64>> = (0..params.n_starts)
-        .map(|_| family.sample_start(&mut rng))
-        .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(params.threads)
-        .build()
-        .map_err(|e| MomError::ThreadPool {
-            threads: params.threads,
-            message: e.to_string(),
-        })?;
-    let done = AtomicUsize::new(0);
-    let total = starts.len();
-    progress.observe_init(total);
-    let results: Vec<Result<StartResult, MomError>> = pool.install(|| {
-        starts
-            .into_par_iter()
-            .enumerate()
-            .map(|(i, x0)| {
-                let r = solve_start(family, params, i, x0);
-                progress.observe(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                r
-            })
-            .collect()
-    });
-    progress.observe_final(total);
-    let probe =
-        family.problem(&family.sample_start(&mut ChaCha8Rng::seed_from_u64(params.seed)))?;
-    let (nx, nu, horizon) = (probe.nx(), probe.nu(), probe.horizon());
-    let mut ds = Dataset {
-        family: family.name().to_owned(),
-        family_settings: family.settings()?,
-        description: family.description(),
-        seed: params.seed,
-        nx,
-        nu,
-        horizon,
-        x0s: Vec::new(),
-        states: Vec::new(),
-        controls: Vec::new(),
-        costs: Vec::new(),
-        iterations: Vec::new(),
-        start_index: Vec::new(),
-        n_starts: params.n_starts,
-        n_attempts: 0,
-        clustering: None,
-    };
-    for (i, r) in results.into_iter().enumerate() {
-        let r = r?;
-        ds.n_attempts += r.attempts;
-        for s in r.solutions {
-            ds.x0s.extend_from_slice(&r.x0);
-            for x in &s.trajectory.xs {
-                ds.states.extend_from_slice(x.as_slice());
-            }
-            for u in &s.trajectory.us {
-                ds.controls.extend_from_slice(u.as_slice());
-            }
-            ds.costs.push(s.cost);
-            ds.iterations.push(s.iterations as u32);
-            ds.start_index.push(i as u32);
-        }
-    }
-    ds.check()?;
-    Ok(ds)
+    let shard = crate::shard::generate_shard(family, params, ShardSpec::whole(), progress)?;
+    crate::shard::merge(vec![("<generate>".into(), shard)])
 }

@@ -62,6 +62,7 @@ mod family;
 mod generate;
 mod registry;
 pub mod rrt_connect;
+pub mod shard;
 mod solve;
 mod warmstart;
 
@@ -81,6 +82,10 @@ pub use generate::{
     GenerationParams, MAX_THREADS, NoProgress, Progress, ValidGenerationParams, generate,
 };
 pub use registry::{FamilyBuilder, FamilyEntry, Registry};
+pub use shard::{
+    CheckpointOptions, Shard, ShardHeader, ShardSpec, generate_shard, generate_shard_resumable,
+    merge, merge_files,
+};
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve, with_bounds};
 pub use warmstart::{
     Guess, Method, RankedGuess, TrajectoryRegressor, WarmStartModel, WarmStartParams,

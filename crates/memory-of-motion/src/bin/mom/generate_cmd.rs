@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use memory_of_motion::families::CartpoleFamily;
 use memory_of_motion::{
-    Family, GenerationParams, MomError, ProblemFamily, Registry, dataset_file, generate,
+    CheckpointOptions, Family, GenerationParams, MomError, ProblemFamily, Registry, ShardSpec,
+    dataset_file, generate_shard_resumable, merge, shard,
 };
 
 use crate::{Bar, parse_list};
@@ -47,12 +48,70 @@ pub struct GenerateArgs {
     /// Worker threads (at most 4 times the machine's parallelism, and at most 256).
     #[arg(long, default_value_t = default_threads())]
     threads: usize,
-    /// Output dataset file.
+    /// Output file: the dataset, or with a shard the shard file (`mom merge` makes the dataset).
     #[arg(long)]
     out: PathBuf,
-    /// Also export `states.npy`, `controls.npy` and `x0s.npy` into this folder.
+    /// Also export `states.npy`, `controls.npy` and `x0s.npy` into this folder (not with a shard).
     #[arg(long)]
     npy: Option<PathBuf>,
+    /// Solve only shard I of N (0 <= I < N: the contiguous block of starts floor(I n/N)..floor((I+1) n/N))
+    /// and write a shard file. Default: inside a SLURM job array (SLURM_ARRAY_TASK_ID and
+    /// SLURM_ARRAY_TASK_COUNT set, the array 0-(N-1)), the task's shard; otherwise the whole run, a dataset.
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<ShardSpec>,
+    /// Checkpoint file of the finished starts (default: the output's path with `.checkpoint` appended).
+    /// A checkpoint of the same run found there is resumed; one of another run is refused.
+    #[arg(long, conflicts_with = "no_checkpoint")]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints (written only when starts finished since the last).
+    #[arg(long, default_value_t = 5.0)]
+    checkpoint_every: f64,
+    /// Neither write nor resume a checkpoint.
+    #[arg(long)]
+    no_checkpoint: bool,
+}
+
+fn parse_shard(s: &str) -> Result<ShardSpec, MomError> {
+    s.parse()
+}
+
+/// The checkpoint options of a run writing `out`.
+///
+/// # Errors
+/// [`MomError::InvalidInput`] for a bad interval or a checkpoint at the output's path.
+pub fn checkpoint_options(
+    out: &Path,
+    checkpoint: Option<&Path>,
+    every_s: f64,
+    disabled: bool,
+) -> Result<Option<CheckpointOptions>, MomError> {
+    if !(every_s.is_finite() && (0.0..=1e6).contains(&every_s)) {
+        return Err(MomError::InvalidInput(format!(
+            "--checkpoint-every {every_s}: must be a number of seconds between 0 and 1e6"
+        )));
+    }
+    if disabled {
+        return Ok(None);
+    }
+    let path = checkpoint.map_or_else(
+        || {
+            let mut p = out.as_os_str().to_owned();
+            p.push(".checkpoint");
+            PathBuf::from(p)
+        },
+        Path::to_path_buf,
+    );
+    if path == out {
+        return Err(MomError::InvalidInput(format!(
+            "--checkpoint {}: the checkpoint must not be the output file",
+            path.display()
+        )));
+    }
+    crate::output::check_output_file(&path)?;
+    Ok(Some(CheckpointOptions {
+        path,
+        every: std::time::Duration::from_secs_f64(every_s),
+    }))
 }
 
 pub fn default_threads() -> usize {
@@ -143,24 +202,73 @@ pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
             )));
         }
     }
+    let shard_spec = match args.shard {
+        Some(s) => Some(s),
+        None => ShardSpec::from_slurm_env()?,
+    };
+    if let (Some(s), Some(_)) = (shard_spec, &args.npy) {
+        return Err(MomError::InvalidInput(format!(
+            "--npy with shard {s}: a shard has no arrays of its own; give --npy to `mom merge`"
+        )));
+    }
     // The outputs are checked before the work: a dataset file that cannot be written, or an --npy folder
     // that cannot be made, fails now rather than after the whole run.
     crate::output::check_output_file(&args.out)?;
+    let checkpoint = checkpoint_options(
+        &args.out,
+        args.checkpoint.as_deref(),
+        args.checkpoint_every,
+        args.no_checkpoint,
+    )?;
     let npy = args
         .npy
         .as_deref()
         .map(crate::output::Staging::new)
         .transpose()?;
-    let bar = indicatif::ProgressBar::new(params.n_starts as u64);
+    let spec = shard_spec.unwrap_or_else(ShardSpec::whole);
+    let n_shard = spec.range(params.n_starts).len();
+    if let Some(c) = checkpoint.as_ref().filter(|c| c.path.exists()) {
+        crate::note(format_args!("resuming from {}", c.path.display()));
+    }
+    let bar = indicatif::ProgressBar::new(n_shard as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} starts ({eta})")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     bar.set_message("solving");
     let t = std::time::Instant::now();
-    let ds = generate(&*family, &params, &Bar(bar.clone()))?;
+    let part = generate_shard_resumable(
+        &*family,
+        &params,
+        spec,
+        &Bar(bar.clone()),
+        checkpoint.as_ref(),
+    )?;
     bar.finish_and_clear();
+    let remove_checkpoint = || {
+        checkpoint
+            .as_ref()
+            .map_or(Ok(()), |c| shard::remove_checkpoint(&c.path))
+    };
+    if let Some(s) = shard_spec {
+        let range = part.range();
+        shard::save_shard(&args.out, &part)?;
+        remove_checkpoint()?;
+        crate::note(format_args!(
+            "shard {s}: starts {}..{} of {}, {} solutions ({} attempts) in {:.1} s -> {}",
+            range.start,
+            range.end,
+            params.n_starts,
+            part.n_solutions(),
+            part.n_attempts(),
+            t.elapsed().as_secs_f64(),
+            args.out.display()
+        ));
+        return Ok(());
+    }
+    let ds = merge(vec![(args.out.clone(), part)])?;
     if ds.is_empty() {
+        remove_checkpoint()?;
         return Err(MomError::InvalidInput(format!(
             "no solution accepted: {} attempts from {} starts, none accepted by the `{}` family's rule \
              (raise --max-iter or --max-attempts); {} not written",
@@ -183,6 +291,7 @@ pub fn run_generate(args: &GenerateArgs) -> Result<(), MomError> {
     } else {
         dataset_file::save(&args.out, &ds)?;
     }
+    remove_checkpoint()?;
     crate::note(format_args!(
         "{} solutions from {} starts ({} attempts, acceptance {:.1}%) in {:.1} s -> {}",
         ds.len(),

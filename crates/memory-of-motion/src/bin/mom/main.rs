@@ -17,6 +17,7 @@ use memory_of_motion::{Family, MomError};
 
 mod cluster_cmd;
 mod generate_cmd;
+mod merge_cmd;
 mod output;
 mod solve_cmd;
 mod train_cmd;
@@ -24,6 +25,7 @@ mod warmstart_cmd;
 
 use cluster_cmd::{ClusterArgs, run_cluster};
 use generate_cmd::{GenerateArgs, run_generate};
+use merge_cmd::{MergeArgs, run_merge};
 use solve_cmd::{SolveArgs, run_solve};
 use train_cmd::{TrainArgs, run_train};
 use warmstart_cmd::{WarmstartArgs, run_warmstart};
@@ -45,6 +47,8 @@ enum Command {
     Solve(SolveArgs),
     /// Generate a dataset (a memory of motion) by solving many problems of one family.
     Generate(GenerateArgs),
+    /// Merge the shard files of a sharded generation run into its dataset.
+    Merge(MergeArgs),
     /// Train the warm-start predictors (mixture of experts and baselines) on a dataset and its labels.
     Train(TrainArgs),
     /// Predict an initial guess from a trained model (and optionally solve from it).
@@ -112,6 +116,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Solve(args) => run_solve(args),
         Command::Generate(args) => run_generate(args),
+        Command::Merge(args) => run_merge(args),
         Command::Train(args) => run_train(args),
         Command::Warmstart(args) => run_warmstart(args),
         Command::Cluster(args) => run_cluster(args),
