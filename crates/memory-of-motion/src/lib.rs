@@ -83,8 +83,8 @@ pub use generate::{
 };
 pub use registry::{FamilyBuilder, FamilyEntry, Registry};
 pub use shard::{
-    CheckpointOptions, Shard, ShardHeader, ShardSpec, generate_shard, generate_shard_resumable,
-    merge, merge_files,
+    CheckpointOptions, RunParams, Shard, ShardHeader, ShardSpec, generate_shard,
+    generate_shard_resumable, merge, merge_files,
 };
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve, with_bounds};
 pub use warmstart::{

@@ -17,8 +17,9 @@
 //! bits), so a merged or resumed run's bytes equal an uninterrupted run's.
 //!
 //! **Merge checks** ([`merge`], [`merge_files`]): the shards have the same family, settings, description,
-//! parameters (the thread count aside) and shard count, none is missing, none is given twice, every one is
-//! complete and consistent; a refusal names the offending file and the reason.
+//! parameters ([`RunParams`]: the thread count is not part of a run) and shard count, none is missing,
+//! none is given twice, every one is complete and consistent; a refusal names the offending file and the
+//! reason.
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -293,6 +294,35 @@ pub struct StartOutcome {
     pub solutions: Vec<SolutionRecord>,
 }
 
+/// The parameters of a generation run that decide its outcome: [`GenerationParams`] without the thread
+/// count, which never changes a result, so that the shard (or checkpoint) of one run is the same bytes
+/// whatever the thread count of the process that wrote it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RunParams {
+    /// Start states of the whole run.
+    pub n_starts: usize,
+    /// Accepted solutions wanted per start.
+    pub solutions_per_start: usize,
+    /// Attempts per start before giving up on it.
+    pub max_attempts_per_start: usize,
+    /// Solver iteration limit.
+    pub max_iter: usize,
+    /// The seed.
+    pub seed: u64,
+}
+
+impl From<&GenerationParams> for RunParams {
+    fn from(p: &GenerationParams) -> Self {
+        Self {
+            n_starts: p.n_starts,
+            solutions_per_start: p.solutions_per_start,
+            max_attempts_per_start: p.max_attempts_per_start,
+            max_iter: p.max_iter,
+            seed: p.seed,
+        }
+    }
+}
+
 /// What a shard (or checkpoint) file records about its run: family, settings, parameters, shard, shapes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShardHeader {
@@ -302,8 +332,8 @@ pub struct ShardHeader {
     pub family_settings: String,
     /// The family's description.
     pub description: String,
-    /// The run's parameters (`n_starts` counts the whole run's starts; `threads` is this process's).
-    pub params: GenerationParams,
+    /// The run's parameters (`n_starts` counts the whole run's starts).
+    pub params: RunParams,
     /// Which shard.
     pub shard: ShardSpec,
     /// State dimension.
@@ -315,8 +345,8 @@ pub struct ShardHeader {
 }
 
 impl ShardHeader {
-    /// How `self` and `other` differ as parts of one run (everything but the shard index and the thread
-    /// count), or `None` when they are parts of the same run.
+    /// How `self` and `other` differ as parts of one run (everything but the shard index), or `None` when
+    /// they are parts of the same run.
     pub fn run_difference(&self, other: &ShardHeader) -> Option<String> {
         let (a, b) = (&self.params, &other.params);
         let diffs: [(bool, &str, String, String); 11] = [
@@ -637,11 +667,38 @@ pub fn generate_shard(
 }
 
 /// [`generate_shard`] with checkpoints: when `checkpoint` is given, the finished starts are written to its
-/// file atomically every `every` (by a collecting thread, while the workers solve), and a checkpoint found
+/// file atomically every `every` (by a collecting thread, while the workers solve; a checkpoint rewrites
+/// all the finished starts, so when writing takes long the interval grows to 9 times the last write), and a checkpoint found
 /// there at the start is resumed: its starts are taken as they are and only the others are solved. The
 /// result (and so the shard or dataset written from it) is bit-identical to an uninterrupted run's,
 /// whatever the thread count of either run. The checkpoint is left in place: remove it
 /// ([`remove_checkpoint`]) once the output that replaces it is written.
+///
+/// ```
+/// use std::time::Duration;
+/// use memory_of_motion::shard::{load_checkpoint, remove_checkpoint, save_checkpoint};
+/// use memory_of_motion::{
+///     CheckpointOptions, Family, GenerationParams, MomError, NoProgress, ShardSpec, generate_shard,
+///     generate_shard_resumable,
+/// };
+/// let family: Family = "paper-cartpole".parse()?;
+/// let params = GenerationParams {
+///     n_starts: 4, solutions_per_start: 1, max_attempts_per_start: 2, max_iter: 30, seed: 3, threads: 1,
+/// };
+/// let spec = ShardSpec::new(0, 1)?;
+/// let full = generate_shard(&*family, &params, spec, &NoProgress)?;
+/// // An interrupted run left a checkpoint with its first two starts.
+/// let path = std::env::temp_dir().join(format!("mom-doc-{}.checkpoint", std::process::id()));
+/// let mut partial = full.clone();
+/// partial.starts.truncate(2);
+/// save_checkpoint(&path, &partial)?;
+/// let c = CheckpointOptions { path: path.clone(), every: Duration::from_secs(5) };
+/// let resumed = generate_shard_resumable(&*family, &params, spec, &NoProgress, Some(&c))?;
+/// assert_eq!(resumed, full);
+/// remove_checkpoint(&path)?;
+/// assert!(load_checkpoint(&path).is_err());
+/// # Ok::<(), MomError>(())
+/// ```
 ///
 /// # Errors
 /// Those of [`crate::generate`]; [`MomError::CheckpointMismatch`] when the checkpoint found belongs to
@@ -677,7 +734,7 @@ pub fn generate_shard_resumable(
         family: family.name().to_owned(),
         family_settings: family.settings()?,
         description: family.description(),
-        params: params.clone(),
+        params: RunParams::from(params),
         shard,
         nx: probe.nx(),
         nu: probe.nu(),
@@ -815,6 +872,9 @@ fn collect(
     let mut checkpoint_error = None;
     let mut dirty = false;
     let mut last = Instant::now();
+    // The time between checkpoints: `every`, or 9 times the last write's duration when that is longer,
+    // so that rewriting a large checkpoint never takes more than a tenth of the collector's time.
+    let mut pause = checkpoint.map_or(Duration::from_secs(3600), |c| c.every);
     let write = |finished: &BTreeMap<usize, StartOutcome>, c: &CheckpointOptions| {
         let view = ShardView {
             header,
@@ -824,9 +884,7 @@ fn collect(
             .and_then(|bytes| dataset_file::write_atomic(&c.path, &bytes))
     };
     loop {
-        let wait = checkpoint.map_or(Duration::from_secs(3600), |c| {
-            c.every.saturating_sub(last.elapsed())
-        });
+        let wait = pause.saturating_sub(last.elapsed());
         let msg = rx.recv_timeout(wait.max(Duration::from_millis(1)));
         match msg {
             Ok((_, Ok(outcome))) => {
@@ -838,12 +896,14 @@ fn collect(
             Err(mpsc::RecvTimeoutError::Disconnected) => break,
         }
         if let Some(c) = checkpoint {
-            if dirty && checkpoint_error.is_none() && last.elapsed() >= c.every {
+            if dirty && checkpoint_error.is_none() && last.elapsed() >= pause {
+                let started = Instant::now();
                 if let Err(e) = write(&finished, c) {
                     checkpoint_error = Some(e);
                 }
                 dirty = false;
                 last = Instant::now();
+                pause = c.every.max(started.elapsed().saturating_mul(9));
             }
         }
     }
@@ -864,6 +924,27 @@ fn collect(
 /// Merges the shards of one run into its dataset: byte for byte the dataset [`crate::generate`] makes with
 /// the same family, settings and parameters. Each shard comes with the name of its file (or any label)
 /// for messages; the order does not matter.
+///
+/// ```
+/// use memory_of_motion::{
+///     Family, GenerationParams, MomError, NoProgress, ShardSpec, dataset_file, generate, generate_shard,
+///     merge,
+/// };
+/// let family: Family = "paper-cartpole".parse()?;
+/// let params = GenerationParams {
+///     n_starts: 3, solutions_per_start: 1, max_attempts_per_start: 2, max_iter: 30, seed: 7, threads: 1,
+/// };
+/// // Two shards (in a job array: two processes), merged in any order.
+/// let mut shards = Vec::new();
+/// for i in [1, 0] {
+///     let shard = generate_shard(&*family, &params, ShardSpec::new(i, 2)?, &NoProgress)?;
+///     shards.push((format!("shard-{i}").into(), shard));
+/// }
+/// let merged = merge(shards)?;
+/// let whole = generate(&*family, &params, &NoProgress)?;
+/// assert_eq!(dataset_file::encode(&merged)?, dataset_file::encode(&whole)?);
+/// # Ok::<(), MomError>(())
+/// ```
 ///
 /// # Errors
 /// [`MomError::ShardMerge`] naming the offending shard and why: another run (family, settings, seed,

@@ -196,6 +196,33 @@ fn merge_of_any_sharding_equals_generate_byte_for_byte_cartpole() {
     merge_equals_generate("crocoddyl-cartpole", 1, 2);
 }
 
+/// The quadrotor maze (planner guesses, a 12-D state): 4 shards and 3 shards of a 6-start run, given in
+/// a random order, merge into the generated dataset, byte for byte.
+#[test]
+fn merge_of_four_shards_equals_generate_byte_for_byte_quadrotor() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for name in ["quadrotor-maze", "paper-quadrotor"] {
+        let f = family(name);
+        let mut p = params(6, 11);
+        p.solutions_per_start = 1;
+        p.max_attempts_per_start = 2;
+        p.max_iter = 100;
+        let whole_ds = generate(&*f, &p, &NoProgress).unwrap();
+        assert!(!whole_ds.is_empty(), "{name}: no solution");
+        let whole = dataset_file::encode(&whole_ds).unwrap();
+        for count in [4, 3] {
+            let mut shards = named(shards_of(&f, &p, count));
+            shards.shuffle(&mut rng);
+            let merged = merge(shards).unwrap();
+            assert_eq!(
+                dataset_file::encode(&merged).unwrap(),
+                whole,
+                "{name}: {count} shards"
+            );
+        }
+    }
+}
+
 #[test]
 fn shard_files_round_trip_and_merge_from_files() {
     let dir = TempDir::new("files");
@@ -393,8 +420,6 @@ fn a_checkpoint_resumes_to_the_same_shard_and_another_runs_is_refused_untouched(
         let mut q = p.clone();
         q.threads = 1;
         let resumed = generate_shard_resumable(&*f, &q, spec, &NoProgress, Some(&c)).unwrap();
-        let mut resumed = resumed;
-        resumed.header.params.threads = p.threads;
         assert_eq!(
             encode_shard(&resumed).unwrap(),
             encode_shard(&full).unwrap(),
