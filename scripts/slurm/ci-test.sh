@@ -216,8 +216,10 @@ q_dir=$tmp/work/quadrotor
 cp_args="--max-iter 60"
 q_args="--max-iter 100"
 say "single-process references"
+# shellcheck disable=SC2086 # the options lists
 "$mom" generate paper-cartpole --starts 80 --seed 7 --threads 2 $cp_args --out "$tmp/work/cartpole-ref.momd" \
     2> "$tmp/log/ref-cartpole.log"
+# shellcheck disable=SC2086
 "$mom" generate quadrotor-maze --starts 64 --seed 7 --threads 2 $q_args --out "$tmp/work/quadrotor-ref.momd" \
     2> "$tmp/log/ref-quadrotor.log"
 
@@ -228,7 +230,7 @@ read -r cp_array cp_merge < <(FAMILY=paper-cartpole STARTS=80 OUTDIR=$cp_dir GEN
 say "submitting the quadrotor array (4 tasks) and its merge"
 read -r q_array q_merge < <(FAMILY=quadrotor-maze STARTS=64 OUTDIR=$q_dir GENERATE_ARGS=$q_args \
     "$repo/scripts/slurm/submit.sh")
-[ -n "${cp_merge:-}" ] && [ -n "${q_merge:-}" ] || die "submit.sh did not print the job ids"
+if [ -z "${cp_merge:-}" ] || [ -z "${q_merge:-}" ]; then die "submit.sh did not print the job ids"; fi
 say "jobs: cart-pole $cp_array (merge $cp_merge), quadrotor $q_array (merge $q_merge)"
 
 # Quadrotor task 2 (watched in the background, as on a machine with many cores it runs at the same time
@@ -236,7 +238,7 @@ say "jobs: cart-pole $cp_array (merge $cp_merge), quadrotor $q_array (merge $q_m
 q_ckpt=$q_dir/shards/shard-2-of-4.momshard.checkpoint
 kill_quadrotor_task() {
     wait_for_file "$q_ckpt" "the checkpoint of quadrotor task 2"
-    local task pid= p
+    local task pid='' p
     task=$(task_job_id "$q_array" 2)
     for _ in $(seq 100); do
         for p in $(timeout 10 scontrol listpids "$task" 2> /dev/null | awk 'NR > 1 {print $1}'); do

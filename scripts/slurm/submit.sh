@@ -8,6 +8,8 @@
 #   TASKS        which tasks to submit (sbatch --array syntax)   default 0-(SHARDS-1); e.g. 3,17 to rerun two
 #   MAX_RUNNING  at most this many tasks at once (the array's %) default: no limit
 #   SBATCH_ARGS  more sbatch options for both jobs (--partition=..., --account=...), split on spaces
+#   GENERATE_SBATCH_ARGS, MERGE_SBATCH_ARGS  more sbatch options for the array or the merge only
+#                (--time=..., --mem=...)
 # The array's tasks get --cpus-per-task=THREADS (default 1). Logs go to OUTDIR/logs/.
 set -euo pipefail
 
@@ -19,12 +21,12 @@ THREADS=${THREADS:-1}
 export THREADS
 mkdir -p "$OUTDIR/logs" "$OUTDIR/shards"
 # shellcheck disable=SC2086 # SBATCH_ARGS is a list of options.
-array=$(sbatch --parsable ${SBATCH_ARGS:-} --array="$TASKS${MAX_RUNNING:+%$MAX_RUNNING}" \
-    --cpus-per-task="$THREADS" --job-name="mom-generate-$FAMILY" \
+array=$(sbatch --parsable ${SBATCH_ARGS:-} ${GENERATE_SBATCH_ARGS:-} \
+    --array="$TASKS${MAX_RUNNING:+%$MAX_RUNNING}" --cpus-per-task="$THREADS" --job-name="mom-generate-$FAMILY" \
     --output="$OUTDIR/logs/generate-%A_%a.out" "$here/generate.sbatch")
 array=${array%%;*}
 # shellcheck disable=SC2086
-merge=$(sbatch --parsable ${SBATCH_ARGS:-} --dependency="afterok:$array" --kill-on-invalid-dep=yes \
-    --job-name="mom-merge-$FAMILY" --output="$OUTDIR/logs/merge-%j.out" "$here/merge.sbatch")
+merge=$(sbatch --parsable ${SBATCH_ARGS:-} ${MERGE_SBATCH_ARGS:-} \
+    --dependency="afterok:$array" --kill-on-invalid-dep=yes --job-name="mom-merge-$FAMILY" --output="$OUTDIR/logs/merge-%j.out" "$here/merge.sbatch")
 merge=${merge%%;*}
 echo "$array $merge"

@@ -14,6 +14,10 @@
 //!
 //! Versions: 2 (written) records the family's settings and the clustering; 1 (read) has neither, and reads
 //! as a dataset of the family's default settings, not clustered.
+//!
+//! The shard and checkpoint files of a sharded generation ([`crate::shard`]) use the same container with
+//! their own magic bytes (`MOMSHRD\0`, `MOMCKPT\0`) and version; a file of one kind given where another is
+//! expected is refused saying what it is.
 
 use std::io::Write;
 use std::path::Path;

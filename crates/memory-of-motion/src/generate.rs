@@ -48,7 +48,8 @@ impl GenerationParams {
     /// Checks the sizes into [`ValidGenerationParams`] ([`generate`] checks its parameters so).
     ///
     /// # Errors
-    /// [`MomError::InvalidParam`] for zero starts, solutions per start, attempts, iterations or threads.
+    /// [`MomError::InvalidParam`] for zero starts, solutions per start, attempts, iterations or threads,
+    /// more than `u32::MAX` starts or more than [`MAX_THREADS`] threads.
     pub fn check(&self) -> Result<ValidGenerationParams, MomError> {
         for (name, v) in [
             ("n_starts", self.n_starts),
@@ -63,6 +64,16 @@ impl GenerationParams {
                     reason: "must be at least 1".into(),
                 });
             }
+        }
+        if self.n_starts > u32::MAX as usize {
+            return Err(MomError::InvalidParam {
+                name: "n_starts",
+                reason: format!(
+                    "{} is more than the {} starts a dataset's start indices (u32) can number",
+                    self.n_starts,
+                    u32::MAX
+                ),
+            });
         }
         if self.threads > MAX_THREADS {
             return Err(MomError::InvalidParam {

@@ -200,31 +200,31 @@ impl ShardSpec {
         };
         let explicit =
             "give the shard explicitly (--shard $SLURM_ARRAY_TASK_ID/N, N the run's shard count)";
-        if let Some((v, min)) = get(MIN)? {
-            if min != 0 {
-                return Err(bad(
-                    MIN,
-                    &v,
-                    format!(
-                        "the array does not start at 0, so its task ids are not shard indices 0..{count}; \
+        if let Some((v, min)) = get(MIN)?
+            && min != 0
+        {
+            return Err(bad(
+                MIN,
+                &v,
+                format!(
+                    "the array does not start at 0, so its task ids are not shard indices 0..{count}; \
                          submit --array=0-{} or {explicit}",
-                        count.saturating_sub(1)
-                    ),
-                ));
-            }
+                    count.saturating_sub(1)
+                ),
+            ));
         }
-        if let Some((v, max)) = get(MAX)? {
-            if count == 0 || max != count - 1 {
-                return Err(bad(
-                    MAX,
-                    &v,
-                    format!(
-                        "the array is not 0-{} ({count} tasks), so its task count is not the shard \
+        if let Some((v, max)) = get(MAX)?
+            && (count == 0 || max != count - 1)
+        {
+            return Err(bad(
+                MAX,
+                &v,
+                format!(
+                    "the array is not 0-{} ({count} tasks), so its task count is not the shard \
                          count; {explicit}",
-                        count.saturating_sub(1)
-                    ),
-                ));
-            }
+                    count.saturating_sub(1)
+                ),
+            ));
         }
         Self::new(id, count)
             .map(Some)
@@ -648,7 +648,8 @@ pub fn remove_checkpoint(path: &Path) -> Result<(), MomError> {
 pub struct CheckpointOptions {
     /// The checkpoint file.
     pub path: PathBuf,
-    /// Time between checkpoints (written only when starts finished since the last one).
+    /// Time between checkpoints (written only when starts finished since the last one); when a write
+    /// takes longer than a tenth of it, 9 times the write's duration. Zero: after every finished start.
     pub every: Duration,
 }
 
@@ -668,7 +669,8 @@ pub fn generate_shard(
 
 /// [`generate_shard`] with checkpoints: when `checkpoint` is given, the finished starts are written to its
 /// file atomically every `every` (by a collecting thread, while the workers solve; a checkpoint rewrites
-/// all the finished starts, so when writing takes long the interval grows to 9 times the last write), and a checkpoint found
+/// all the finished starts, so when writing takes long a non-zero interval grows to 9 times the last
+/// write), and a checkpoint found
 /// there at the start is resumed: its starts are taken as they are and only the others are solved. The
 /// result (and so the shard or dataset written from it) is bit-identical to an uninterrupted run's,
 /// whatever the thread count of either run. The checkpoint is left in place: remove it
@@ -741,39 +743,39 @@ pub fn generate_shard_resumable(
         horizon: probe.horizon(),
     };
     let mut finished: BTreeMap<usize, StartOutcome> = BTreeMap::new();
-    if let Some(c) = checkpoint {
-        if c.path.exists() {
-            let found = load_checkpoint(&c.path)?;
-            let mismatch = |reason: String| MomError::CheckpointMismatch {
-                path: c.path.clone(),
-                reason,
-            };
-            if let Some(d) = found.header.run_difference(&header) {
+    if let Some(c) = checkpoint
+        && c.path.exists()
+    {
+        let found = load_checkpoint(&c.path)?;
+        let mismatch = |reason: String| MomError::CheckpointMismatch {
+            path: c.path.clone(),
+            reason,
+        };
+        if let Some(d) = found.header.run_difference(&header) {
+            return Err(mismatch(format!(
+                "{d} (here: the checkpoint; there: this run)"
+            )));
+        }
+        if found.header.shard != shard {
+            return Err(mismatch(format!(
+                "it is of shard {}, this run is shard {shard}",
+                found.header.shard
+            )));
+        }
+        for s in found.starts {
+            let want = &starts[s.index - range.start].1;
+            let same = want.len() == s.x0.len()
+                && want
+                    .iter()
+                    .zip(&s.x0)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+            if !same {
                 return Err(mismatch(format!(
-                    "{d} (here: the checkpoint; there: this run)"
+                    "its start {} is not this run's start {}",
+                    s.index, s.index
                 )));
             }
-            if found.header.shard != shard {
-                return Err(mismatch(format!(
-                    "it is of shard {}, this run is shard {shard}",
-                    found.header.shard
-                )));
-            }
-            for s in found.starts {
-                let want = &starts[s.index - range.start].1;
-                let same = want.len() == s.x0.len()
-                    && want
-                        .iter()
-                        .zip(&s.x0)
-                        .all(|(a, b)| a.to_bits() == b.to_bits());
-                if !same {
-                    return Err(mismatch(format!(
-                        "its start {} is not this run's start {}",
-                        s.index, s.index
-                    )));
-                }
-                finished.insert(s.index, s);
-            }
+            finished.insert(s.index, s);
         }
     }
     let todo: Vec<(usize, Vec<f64>)> = starts
@@ -873,7 +875,8 @@ fn collect(
     let mut dirty = false;
     let mut last = Instant::now();
     // The time between checkpoints: `every`, or 9 times the last write's duration when that is longer,
-    // so that rewriting a large checkpoint never takes more than a tenth of the collector's time.
+    // so that rewriting a large checkpoint never takes more than a tenth of the collector's time (an
+    // interval of zero is kept: a checkpoint after every finished start).
     let mut pause = checkpoint.map_or(Duration::from_secs(3600), |c| c.every);
     let write = |finished: &BTreeMap<usize, StartOutcome>, c: &CheckpointOptions| {
         let view = ShardView {
@@ -895,24 +898,29 @@ fn collect(
             Err(mpsc::RecvTimeoutError::Timeout) => {}
             Err(mpsc::RecvTimeoutError::Disconnected) => break,
         }
-        if let Some(c) = checkpoint {
-            if dirty && checkpoint_error.is_none() && last.elapsed() >= pause {
-                let started = Instant::now();
-                if let Err(e) = write(&finished, c) {
-                    checkpoint_error = Some(e);
-                }
-                dirty = false;
-                last = Instant::now();
+        if let Some(c) = checkpoint
+            && dirty
+            && checkpoint_error.is_none()
+            && last.elapsed() >= pause
+        {
+            let started = Instant::now();
+            if let Err(e) = write(&finished, c) {
+                checkpoint_error = Some(e);
+            }
+            dirty = false;
+            last = Instant::now();
+            if !c.every.is_zero() {
                 pause = c.every.max(started.elapsed().saturating_mul(9));
             }
         }
     }
-    if let Some(c) = checkpoint {
-        if dirty && !errors.is_empty() && checkpoint_error.is_none() {
-            if let Err(e) = write(&finished, c) {
-                checkpoint_error = Some(e);
-            }
-        }
+    if let Some(c) = checkpoint
+        && dirty
+        && !errors.is_empty()
+        && checkpoint_error.is_none()
+        && let Err(e) = write(&finished, c)
+    {
+        checkpoint_error = Some(e);
     }
     Collected {
         finished,

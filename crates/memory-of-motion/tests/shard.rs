@@ -479,3 +479,21 @@ fn a_checkpoint_resumes_to_the_same_shard_and_another_runs_is_refused_untouched(
     let e = load_checkpoint(&c.path).unwrap_err();
     assert!(e.to_string().contains("a shard file, not"), "{e}");
 }
+
+#[test]
+fn a_run_of_more_starts_than_a_dataset_can_number_is_refused_before_any_work() {
+    let f = family("paper-cartpole");
+    let p = params(u32::MAX as usize + 1, 1);
+    let e = generate_shard(&*f, &p, ShardSpec::new(0, 1 << 20).unwrap(), &NoProgress).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MomError::InvalidParam {
+                name: "n_starts",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("4294967295"), "{e}");
+}
