@@ -16,7 +16,7 @@
 # and slurmd directly (no systemd) with every file under one temporary folder, and stops every daemon it
 # started through their pid files when it exits, passing or failing. SLURM_CI_TIMEOUT (seconds, default
 # 150) bounds the waits for the jobs, from their submission; SLURM_CI_KEEP=1 keeps the temporary folder.
-# About 45 s on 2 busy cores (plus about 20 s for the packages when they are not installed).
+# About 45-50 s on 2 busy cores, plus 10-20 s for the packages when they are not installed.
 set -euo pipefail
 
 started=$(date +%s)
