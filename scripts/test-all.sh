@@ -6,3 +6,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace --release
 scripts/test-python.sh
+# The sharded generation on a real single-node SLURM (installs slurm-wlm and munge when missing; root).
+scripts/slurm/ci-test.sh target/release/mom

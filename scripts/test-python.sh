@@ -9,7 +9,6 @@ PYTHON="${PYTHON:-python3}"
 venv="$(mktemp -d "${TMPDIR:-/tmp}/mom-py-test.XXXXXX")"
 trap 'rm -rf "$venv"' EXIT
 "$PYTHON" -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --upgrade pip
 # The package and its `test` extra (pinned in crates/memory-of-motion-py/pyproject.toml).
 "$venv/bin/python" -m pip install --quiet "./crates/memory-of-motion-py[test]"
 export MOM_BIN="${MOM_BIN:-$PWD/target/release/mom}"

@@ -136,7 +136,9 @@ impl ClusterOptions {
         if !(0.0..=1.0).contains(&ratio) {
             return bad(
                 "cutoff_ratio",
-                format!("{ratio}; must be in [0, 1] (a fraction of the previous accepted lifetime)"),
+                format!(
+                    "{ratio}; must be in [0, 1] (a fraction of the previous accepted lifetime)"
+                ),
             );
         }
         let min_lifetime = self.half_life.min_lifetime;
