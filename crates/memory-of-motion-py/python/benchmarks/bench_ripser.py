@@ -1,7 +1,7 @@
 """memory_of_motion.ripser against ripser.py and giotto-ph, on the same arrays, in one run.
 
 In-process call time of each library's Python entry point (the median of ``--reps`` calls after one
-untimed call), identical diagrams checked on every input. Inputs: random point clouds and the segment
+untimed call; on inputs where ripser.py needs over 5 s, the first call itself), identical diagrams checked on every input. Inputs: random point clouds and the segment
 distance matrices of the paper's systems' trajectories (1000 and 2500 segments). Writes a JSON file and
 prints a table of ratios.
 
@@ -33,9 +33,9 @@ def _same(a: List[np.ndarray], b: List[np.ndarray]) -> bool:
 
 
 def _time(f: Callable[[], Any], reps: int) -> float:
-    f()
+    """Median of ``reps`` timed calls (the caller made the warm-up call)."""
     ts = []
-    for _ in range(reps):
+    for _ in range(max(reps, 1)):
         t = time.perf_counter()
         f()
         ts.append(time.perf_counter() - t)
@@ -92,7 +92,9 @@ def inputs(rng: np.random.Generator, quick: bool) -> Dict[str, Dict[str, Any]]:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--reps", type=int, default=5)
-    p.add_argument("--slow-reps", type=int, default=1, help="timed calls on inputs where one call exceeds 5 s")
+    p.add_argument("--slow-reps", type=int, default=0,
+                   help="timed calls on inputs where one call exceeds 5 s (0: time the single call)")
+    p.add_argument("--only", help="comma-separated input names to run (default: all)")
     p.add_argument("--quick", action="store_true", help="leave out the real cart-pole segment matrix")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="write the results as JSON here")
@@ -103,7 +105,10 @@ def main() -> None:
 
     rng = np.random.default_rng(a.seed)
     rows = []
+    only = set(a.only.split(",")) if a.only else None
     for name, c in inputs(rng, a.quick).items():
+        if only is not None and name not in only:
+            continue
         X, dm, maxdim = c["X"], c["distance_matrix"], c["maxdim"]
         ours = lambda: mom.ripser(X, maxdim=maxdim, distance_matrix=dm)  # noqa: E731
         ours_c = lambda: mom.ripser(X, maxdim=maxdim, distance_matrix=dm, collapse_edges=True)  # noqa: E731
@@ -111,18 +116,20 @@ def main() -> None:
         metric = "precomputed" if dm else "euclidean"
         giotto = lambda: ripser_parallel(X, maxdim=maxdim, metric=metric, n_threads=1)  # noqa: E731
         giotto_c = lambda: ripser_parallel(X, maxdim=maxdim, metric=metric, n_threads=1, collapse_edges=True)  # noqa: E731
-        t0 = time.perf_counter()
-        ref = theirs()["dgms"]
-        reps = a.reps if time.perf_counter() - t0 < 5.0 else a.slow_reps
-        same = {
-            "ours": _same(ours()["dgms"], ref),
-            "ours_collapse": _same(ours_c()["dgms"], ref),
-            "giotto": _same(giotto()["dgms"], ref),
-            "giotto_collapse": _same(giotto_c()["dgms"], ref),
-        }
-        t = {k: _time(f, reps) for k, f in
-             [("ripser_py", theirs), ("giotto_ph", giotto), ("giotto_ph_collapse", giotto_c),
-              ("ours", ours), ("ours_collapse", ours_c)]}
+        fns = [("ripser_py", theirs), ("giotto_ph", giotto), ("giotto_ph_collapse", giotto_c),
+               ("ours", ours), ("ours_collapse", ours_c)]
+        first: Dict[str, float] = {}
+        dgms: Dict[str, Any] = {}
+        for k, f in fns:
+            t0 = time.perf_counter()
+            dgms[k] = f()["dgms"]
+            first[k] = time.perf_counter() - t0
+        ref = dgms["ripser_py"]
+        same = {k: _same(dgms[k], ref) for k, _ in fns[1:]}
+        slow = first["ripser_py"] > 5.0
+        reps = a.slow_reps if slow else a.reps
+        # The first calls were the untimed warm-up; on slow inputs with --slow-reps 0 they are the timing.
+        t = {k: (first[k] if slow and reps == 0 else _time(f, reps)) for k, f in fns}
         best = min(t["ours"], t["ours_collapse"])
         row = {
             "input": name,
@@ -130,6 +137,7 @@ def main() -> None:
             "maxdim": maxdim,
             "seconds": t,
             "identical_diagrams": same,
+            "timed_calls": 1 if slow and reps == 0 else reps,
             "speedup_vs_ripser_py": t["ripser_py"] / t["ours"],
             "speedup_vs_ripser_py_collapse": t["ripser_py"] / t["ours_collapse"],
             "speedup_vs_giotto_ph": t["giotto_ph"] / t["ours"],
@@ -146,6 +154,11 @@ def main() -> None:
             f"same {same}",
             flush=True,
         )
+        _write(a, rows)
+
+
+def _write(a: argparse.Namespace, rows: List[Dict[str, Any]]) -> None:
+    """Writes the rows so far (atomically), so that an interrupted run keeps what it measured."""
     result = {
         "format": "memory-of-motion python ripser benchmark",
         "version": 1,
