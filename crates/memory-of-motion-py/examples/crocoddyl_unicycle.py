@@ -45,7 +45,7 @@ class UnicycleObstacle(crocoddyl.ActionModelAbstract):
     distance to the obstacle at the origin; the terminal model charges the distance to the goal."""
 
     def __init__(self, terminal: bool = False) -> None:
-        nr = 3 if terminal else 3  # terminal: goal (3); running: control (2) + obstacle (1)
+        nr = 3  # terminal: goal (3); running: control (2) + obstacle (1)
         crocoddyl.ActionModelAbstract.__init__(self, crocoddyl.StateVector(3), 2, nr)
         self.terminal = terminal
         self.u_lb = U_LB.copy()

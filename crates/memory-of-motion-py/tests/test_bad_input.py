@@ -38,6 +38,28 @@ def test_ripser_refuses(kwargs, match):
         mom.ripser(**kwargs)
 
 
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(coeff=-3), dict(coeff=2**40), dict(maxdim=2**70), dict(n_threads=-1), dict(n_threads=10**6),
+        dict(n_perm=3.5), dict(coeff=2.0), dict(maxdim="1"),
+    ],
+)
+def test_ripser_out_of_range_integers_are_value_errors(kwargs):
+    with pytest.raises(Err, match=next(iter(kwargs))):
+        mom.ripser(np.random.default_rng(0).random((8, 2)), **kwargs)
+
+
+def test_ripser_refuses_inf_negative_and_complex():
+    D = np.array([[0.0, 1.0, np.inf], [1.0, 0.0, 2.0], [np.inf, 2.0, 0.0]])
+    with pytest.raises(Err):
+        mom.ripser(D, distance_matrix=True)
+    with pytest.raises(Err):
+        mom.ripser(-np.abs(D - np.eye(3)) * (1 - np.eye(3)), distance_matrix=True)
+    with pytest.raises(Err, match="complex"):
+        mom.ripser(np.ones((4, 2)) * 1j)
+
+
 def test_ripser_sparse_refusals():
     S = scipy.sparse.coo_matrix(([1.0, 2.0], ([0, 1], [1, 1])), shape=(3, 3))
     with pytest.raises(Err, match="diagonal"):
@@ -83,6 +105,12 @@ def test_trajectory_refusals():
         mom.segment_distance_matrix(good, weights="heavy")
     with pytest.raises(Err):
         mom.cluster_trajectories(np.zeros((2, 1, 2)))  # one knot: no segment
+    with pytest.raises(Err, match="join_starts"):
+        mom.cluster_trajectories(good, join_starts=1)
+    with pytest.raises(Err, match="n_threads"):
+        mom.cluster_trajectories(good, n_threads=10**6)
+    with pytest.raises(Err, match="resample"):
+        mom.cluster_trajectories(good, resample=-4)
 
 
 def _memory(n=6, t=4, nx=2, nu=1):
@@ -107,15 +135,25 @@ def test_fit_refusals():
         mom.WarmStartModel.fit(x0s, bad, us, labels)
     with pytest.raises(Err):
         mom.WarmStartModel.fit(x0s, xs, us, np.array([0, 2] * 3))  # class 1 missing
+    with pytest.raises(Err, match="labels"):
+        mom.WarmStartModel.fit(x0s, xs, us, np.array([0, 2**63] * 3, dtype=np.uint64))
+    with pytest.raises(Err, match="seed"):
+        mom.WarmStartModel.fit(x0s, xs, us, labels, seed=-1)
+    with pytest.raises(Err, match="max_epochs"):
+        mom.WarmStartModel.fit(x0s, xs, us, labels, max_epochs=-1)
 
 
 def test_predict_load_and_solve_refusals(tmp_path):
     x0s, xs, us, labels = _memory(n=12)
     model = mom.WarmStartModel.fit(x0s, xs, us, labels, max_epochs=5)
-    with pytest.raises(Err, match="dimension|length|2"):
+    with pytest.raises(Err, match="entries|dimension"):
         model.predict(np.zeros(3))
     with pytest.raises(Err, match="method"):
         model.predict(x0s[0], "oracle")
+    with pytest.raises(Err, match="top"):
+        model.predict_ranked(x0s[0], top=-1)
+    with pytest.raises(Err, match="max_iter"):
+        mom.solve("paper-cartpole", np.zeros(4), max_iter=-1)
     with pytest.raises(OSError):
         mom.WarmStartModel.load(tmp_path / "missing.model")
     garbage = tmp_path / "garbage.model"

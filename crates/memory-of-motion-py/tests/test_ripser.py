@@ -100,6 +100,45 @@ def test_sparse_distance_matrices(rng, fmt, coeff):
     assert ours["num_edges"] == theirs["num_edges"]
 
 
+def test_asymmetric_dense_matrices_read_the_upper_triangle_as_ripser_py(rng):
+    A = rng.random((30, 30))
+    A = A + A.T
+    A[np.tril_indices(30, -1)] *= 3.0  # the triangles now disagree
+    np.fill_diagonal(A, 0.0)
+    ours = mom.ripser(A, maxdim=1, distance_matrix=True)
+    theirs = ripser_py.ripser(A, maxdim=1, distance_matrix=True)
+    assert_same_diagrams(ours, theirs)
+
+
+@pytest.mark.parametrize("triangle", ["upper", "lower", "both"])
+def test_sparse_triangles_and_explicit_zeros(rng, triangle):
+    X = circle_cloud(rng, 40, noise=0.15)
+    D = cdist(X, X)
+    D[D > 1.0] = 0
+    pick = {"upper": np.triu(D, 1), "lower": np.tril(D, -1), "both": D}[triangle]
+    rows, cols = np.nonzero(pick)
+    # Explicit zeros as well (edges of length 0), at two pairs not stored yet: ripser.py 0.6.15 loops
+    # forever on a COO matrix with duplicate entries, so none is duplicated.
+    zi, zj = np.nonzero((pick == 0) & ~np.eye(40, dtype=bool) & (np.triu(np.ones((40, 40)), 1) > 0))
+    rows, cols = np.append(rows, zi[:2]), np.append(cols, zj[:2])
+    vals = np.append(pick[np.nonzero(pick)], [0.0, 0.0])
+    S = scipy.sparse.coo_matrix((vals, (rows, cols)), shape=D.shape)
+    for M in (S, S.tocsr()):
+        ours = mom.ripser(M, maxdim=1, distance_matrix=True)
+        theirs = ripser_py.ripser(M, maxdim=1, distance_matrix=True)
+        assert_same_diagrams(ours, theirs)
+        assert ours["num_edges"] == theirs["num_edges"]
+
+
+def test_threshold_beyond_float32_is_the_default(rng):
+    D = cdist(*(2 * [rng.standard_normal((30, 2))]))
+    for thresh in (1e39, 1e300):
+        ours = mom.ripser(D, maxdim=1, thresh=thresh, distance_matrix=True)
+        theirs = ripser_py.ripser(D, maxdim=1, thresh=thresh, distance_matrix=True)
+        assert_same_diagrams(ours, theirs)
+        assert ours["num_edges"] == theirs["num_edges"]
+
+
 def test_sparse_symmetric_input_and_threshold(rng):
     X = rng.standard_normal((45, 2))
     D = cdist(X, X)
@@ -173,6 +212,10 @@ def test_cocycles_are_representatives(rng, coeff):
     # The same oracle check holds for ripser.py's, so it is the documented freedom, not ours.
     for (birth, death), cocycle in zip(theirs["dgms"][1], theirs["cocycles"][1]):
         _check_cocycle(D, cocycle, birth, death, coeff)
+    # On these inputs the representatives are ripser.py's own, entry for entry.
+    def by_interval(r):
+        return {tuple(b): sorted(map(tuple, c.tolist())) for b, c in zip(r["dgms"][1], r["cocycles"][1])}
+    assert by_interval(ours) == by_interval(theirs)
 
 
 def test_cocycles_under_greedy_permutation_use_original_indices(rng):

@@ -7,9 +7,12 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from . import _native
+from ._ripser import _integer
 
 
 def _f64(a: Any, ndim: int, name: str) -> np.ndarray:
+    if np.iscomplexobj(a):
+        raise _native.MemoryOfMotionError(f"{name} is complex: it must be real")
     a = np.ascontiguousarray(a, dtype=np.float64)
     if a.ndim != ndim:
         raise _native.MemoryOfMotionError(f"{name} must have {ndim} dimensions, got shape {a.shape}")
@@ -58,10 +61,18 @@ class WarmStartModel:
             raise _native.MemoryOfMotionError(
                 f"labels must be a 1-D array of integers, got shape {labels.shape} and dtype {labels.dtype}"
             )
+        if len(labels) and (int(labels.max()) >= 2**31 or int(labels.min()) < 0):
+            raise _native.MemoryOfMotionError(
+                f"labels range over [{int(labels.min())}, {int(labels.max())}]; labels are 0, 1, 2, ... "
+                "(one per class)"
+            )
+        seed = _integer("seed", seed, low=0, high=2**64 - 1)
+        if max_epochs is not None:
+            max_epochs = _integer("max_epochs", max_epochs, low=1, high=2**32)
         nu = us.shape[2]
         cold = np.zeros(nu) if cold_control is None else _f64(cold_control, 1, "cold_control")
         native = _native.WarmStartModel.fit(
-            x0s, xs, us, labels.astype(np.int64), family, cold, int(seed), max_epochs
+            x0s, xs, us, labels.astype(np.int64), family, cold, seed, max_epochs
         )
         return cls(native)
 
@@ -73,7 +84,7 @@ class WarmStartModel:
     def predict_ranked(self, x0: Any, top: int = 2) -> List[Dict[str, Any]]:
         """The guesses of the gate's ``top`` most probable classes, most probable first: dicts with
         ``cluster``, ``probability``, ``xs`` and ``us`` (try them in parallel when the gate hesitates)."""
-        return self._native.predict_ranked(_f64(x0, 1, "x0"), int(top))
+        return self._native.predict_ranked(_f64(x0, 1, "x0"), _integer("top", top, low=1, high=2**32))
 
     def save(self, path: Any) -> None:
         """Writes the model file (versioned, checksummed, atomic)."""
@@ -133,6 +144,6 @@ def solve(
         None if init_xs is None else _f64(init_xs, 2, "init_xs"),
         None if init_us is None else _f64(init_us, 2, "init_us"),
         solver,
-        int(max_iter),
+        _integer("max_iter", max_iter, low=1, high=2**32),
         settings,
     )

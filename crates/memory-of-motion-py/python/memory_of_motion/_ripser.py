@@ -3,12 +3,29 @@
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from typing import Any, Dict, Optional
 
 import numpy as np
 
 from . import _native
+
+
+#: The most threads a call may ask for (the engine's pools are local; more threads than this only
+#: add overhead on any machine this package targets).
+MAX_THREADS = max(64, 4 * (os.cpu_count() or 1))
+
+
+def _integer(name: str, value: Any, low: Optional[int] = 0, high: Optional[int] = None) -> int:
+    """``value`` as an int in [low, high], or a MemoryOfMotionError naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise _native.MemoryOfMotionError(f"{name} must be an integer, got {value!r}")
+    v = int(value)
+    if (low is not None and v < low) or (high is not None and v > high):
+        span = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise _native.MemoryOfMotionError(f"{name} = {v}: must be {span}")
+    return v
 
 
 def _is_sparse(X: Any) -> bool:
@@ -72,15 +89,21 @@ def ripser(
     - Distances are computed, like ripser.py's, in float64 and then rounded to float32 for the
       filtration; but with the direct formula ``sqrt(sum((x - y)**2))`` where scikit-learn uses
       ``sqrt(x.x - 2 x.y + y.y)``, so a point-cloud distance may round to a neighbouring float32 and
-      move a birth or death by one float32 step. Distance matrices give identical diagrams.
+      move a birth or death by one float32 step. Distance matrices give identical diagrams (of a
+      non-symmetric matrix, both libraries read the upper triangle).
     - ``metric`` accepts the three metrics above, not every scikit-learn metric or a callable: pass a
       distance matrix for any other.
-    - A nonzero diagonal (vertex births, the lower-star filtration of ripser.py) is refused.
+    - Refused where ripser.py goes on: a nonzero diagonal (vertex births, ripser.py's lower-star
+      filtration), ``inf`` entries (ripser.py's "no edge": give a sparse matrix without them), negative
+      distances, NaN (ripser.py drops NaN sparse entries), an empty matrix (ripser.py returns
+      ``[[0, inf]]``), complex input, and ``n_threads`` beyond :data:`MAX_THREADS`.
     - Within a dimension, intervals are listed in Ripser's current order (ripser.py's bundled engine
       is an older Ripser); sort them to compare. Representative cocycles may differ from ripser.py's
       by a coboundary (any representative of the class is valid).
     """
     X = np.asarray(X) if not _is_sparse(X) else X
+    if np.iscomplexobj(X):
+        raise _native.MemoryOfMotionError("X is complex: distances and coordinates must be real")
     if X.ndim != 2:
         raise _native.MemoryOfMotionError(f"X must be a 2-D array, got shape {X.shape}")
     if distance_matrix:
@@ -97,6 +120,8 @@ def ripser(
         )
     if _is_sparse(X) and not distance_matrix:
         raise _native.MemoryOfMotionError("a sparse matrix must be a distance matrix (distance_matrix=True)")
+    if n_perm is not None:
+        n_perm = _integer("n_perm", n_perm, low=None)
     if n_perm is not None and n_perm != 0:
         if distance_matrix and _is_sparse(X):
             raise _native.MemoryOfMotionError(
@@ -110,22 +135,23 @@ def ripser(
             raise _native.MemoryOfMotionError(
                 "Should be a strictly positive number of points in the greedy permutation"
             )
-    maxdim = int(maxdim)
-    coeff = int(coeff)
-    if maxdim < 0:
-        raise _native.MemoryOfMotionError(f"maxdim must be >= 0, got {maxdim}")
+    maxdim = _integer("maxdim", maxdim, low=0, high=64)
+    coeff = _integer("coeff", coeff, low=2, high=2**31 - 1)
+    n_threads = _integer("n_threads", n_threads, low=1, high=MAX_THREADS)
     thresh = float(thresh)
     if math.isnan(thresh) or thresh < 0:
         raise _native.MemoryOfMotionError(f"thresh must be >= 0 (or inf), got {thresh}")
-    # ripser.py hands the threshold to its engine as a float32.
-    engine_thresh = None if math.isinf(thresh) else float(np.float32(thresh))
+    # ripser.py hands the threshold to its engine as a float32 (beyond its range: inf, the default).
+    with np.errstate(over="ignore"):
+        thresh32 = np.float32(thresh)
+    engine_thresh = None if np.isinf(thresh32) else float(thresh32)
     common = dict(
         maxdim=maxdim,
         thresh=engine_thresh,
         coeff=coeff,
         do_cocycles=bool(do_cocycles),
         collapse=bool(collapse_edges),
-        n_threads=int(n_threads),
+        n_threads=n_threads,
         memory_cap_mb=memory_cap_mb,
     )
     n_total = X.shape[0]
@@ -163,15 +189,16 @@ def ripser(
         if len(nan):
             i, j = nan[0]
             raise _native.MemoryOfMotionError(
-                f"the distance matrix is NaN at row {i}, column {j}; distances must be numbers (inf: no edge)"
+                f"the distance matrix is NaN at row {i}, column {j}; distances must be finite numbers"
             )
         if np.any(np.diagonal(dm) != 0):
             raise _native.MemoryOfMotionError(
                 "the distance matrix has a nonzero diagonal: vertex births (ripser.py's lower-star "
                 "filtration) are not supported"
             )
+        # Entry (i, j) for i > j read from the upper triangle, as ripser.py does.
         rows, cols = np.tril_indices(n, -1)
-        lower = np.ascontiguousarray(dm[rows, cols], dtype=np.float32)
+        lower = np.ascontiguousarray(dm[cols, rows], dtype=np.float32)
         dgms, cocycles, num_edges = _native.rips_dense(lower, n, **common)
     if permuted:
         for dim_cocycles in cocycles:

@@ -9,7 +9,29 @@ import numpy as np
 from . import _native
 
 
+def _options(options: Dict[str, Any]) -> Dict[str, Any]:
+    """Checks the keywords that Python would otherwise turn into OverflowError / TypeError."""
+    from ._ripser import MAX_THREADS, _integer
+
+    for key in ("join_starts", "join_ends"):
+        v = options.get(key)
+        if v is not None and not isinstance(v, (str, bool, np.bool_)):
+            raise _native.MemoryOfMotionError(
+                f'{key} = {v!r}: must be "auto", "yes" or "no" (or True / False)'
+            )
+    if options.get("n_threads") is not None:
+        options["n_threads"] = _integer("n_threads", options["n_threads"], low=1, high=MAX_THREADS)
+    for key in ("resample", "knot_stride", "filtration_trajectory_stride", "filtration_knot_stride", "max_dim"):
+        if options.get(key) is not None:
+            options[key] = _integer(key, options[key], low=0, high=2**32)
+    if options.get("dims") is not None:
+        options["dims"] = [_integer("dims", d, low=0, high=2**32) for d in options["dims"]]
+    return options
+
+
 def _trajectories(trajectories: Any) -> np.ndarray:
+    if np.iscomplexobj(trajectories):
+        raise _native.MemoryOfMotionError("trajectories are complex: they must be real")
     t = np.ascontiguousarray(trajectories, dtype=np.float64)
     if t.ndim != 3:
         raise _native.MemoryOfMotionError(
@@ -59,13 +81,13 @@ def segment_distance_matrix(
     float32 = np.dtype(dtype) == np.float32
     if not float32 and np.dtype(dtype) != np.float64:
         raise _native.MemoryOfMotionError(f"dtype must be float32 or float64, got {dtype}")
-    return _native.segment_distance_matrix(_trajectories(trajectories), float32, options)
+    return _native.segment_distance_matrix(_trajectories(trajectories), float32, _options(options))
 
 
 def trajectory_distances(trajectories: Any, **options: Any) -> np.ndarray:
     """The ``(N, N)`` distance between trajectories: the Hausdorff distance between their segment sets
     under the same post-processing (what single linkage labels with)."""
-    return _native.trajectory_distances(_trajectories(trajectories), options)
+    return _native.trajectory_distances(_trajectories(trajectories), _options(options))
 
 
 def cluster_trajectories(trajectories: Any, **options: Any) -> Dict[str, Any]:
@@ -80,7 +102,7 @@ def cluster_trajectories(trajectories: Any, **options: Any) -> Dict[str, Any]:
     ``n_segments``, ``n_filtration_trajectories``, ``n_trajectories``, ``joined_start_pairs``,
     ``joined_end_pairs``, ``timings`` (seconds per step) and ``warnings``.
     """
-    return _native.cluster_trajectories(_trajectories(trajectories), options)
+    return _native.cluster_trajectories(_trajectories(trajectories), _options(options))
 
 
 for _f in (segment_distance_matrix, trajectory_distances, cluster_trajectories):
