@@ -11,6 +11,14 @@ use std::path::{Path, PathBuf};
 
 use crate::{Dataset, Family, FeatureSpace, MomError, Registry, dataset_file, features_of};
 
+/// Largest magnitude of a coordinate [`ClusterSource::load`] accepts: segment distances are stored as
+/// `f32` (at most about 3.4e38), and with coordinates within +-1e30, weights up to 1e6
+/// ([`MAX_DIM_WEIGHT`]) and up to 10^4 dimensions no distance can overflow.
+pub const MAX_ABS_COORDINATE: f64 = 1e30;
+
+/// Largest weight of one dimension (`mom cluster --scale`), see [`MAX_ABS_COORDINATE`].
+pub const MAX_DIM_WEIGHT: f64 = 1e6;
+
 /// What the trajectories were read from.
 enum Origin {
     Npy {
@@ -63,6 +71,20 @@ pub struct ClusterInput {
 
 const NPY_MAGIC: &[u8] = b"\x93NUMPY";
 
+/// A reader that counts the bytes read through it (the `.npy` header's length).
+struct Counting<R> {
+    inner: R,
+    read: u64,
+}
+
+impl<R: std::io::Read> std::io::Read for Counting<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.read += n as u64;
+        Ok(n)
+    }
+}
+
 fn bad(path: &Path, message: impl Into<String>) -> MomError {
     MomError::BadFile {
         path: path.to_path_buf(),
@@ -94,8 +116,15 @@ impl ClusterSource {
         }
         if head == NPY_MAGIC {
             let f = std::fs::File::open(path).map_err(io)?;
-            let npy = npyz::NpyFile::new(BufReader::new(f))
+            let file_len = f.metadata().map_err(io)?.len();
+            let mut counting = Counting {
+                inner: BufReader::new(f),
+                read: 0,
+            };
+            let header = npyz::NpyHeader::from_reader(&mut counting)
                 .map_err(|e| bad(path, format!("not a readable .npy file: {e}")))?;
+            let data_len = file_len.saturating_sub(counting.read);
+            let npy = npyz::NpyFile::with_header(header, counting.inner);
             let dims = npy.shape().to_vec();
             if dims.len() != 3 {
                 return Err(bad(
@@ -120,6 +149,28 @@ impl ClusterSource {
             let conv = |v: u64| usize::try_from(v).unwrap_or(usize::MAX);
             let shape = (conv(dims[0]), conv(dims[1]), conv(dims[2]));
             check_shape(path, shape)?;
+            // The data must be exactly the array's bytes: nothing missing, nothing after it.
+            let want = dims
+                .iter()
+                .try_fold(8u64, |acc, &d| acc.checked_mul(d))
+                .ok_or_else(|| bad(path, format!("shape {dims:?} overflows")))?;
+            if data_len < want {
+                return Err(bad(
+                    path,
+                    format!(
+                        "truncated: {data_len} data bytes, the shape {dims:?} of float64 needs {want}"
+                    ),
+                ));
+            }
+            if data_len > want {
+                return Err(bad(
+                    path,
+                    format!(
+                        "{} trailing bytes after the {want} data bytes of shape {dims:?}",
+                        data_len - want
+                    ),
+                ));
+            }
             return Ok(Self {
                 path: path.to_path_buf(),
                 shape,
@@ -163,7 +214,8 @@ impl ClusterSource {
     /// Reads (for `.npy`) and validates the values.
     ///
     /// # Errors
-    /// [`MomError::BadFile`] for unreadable data or a NaN/inf value (named by trajectory, knot and dimension).
+    /// [`MomError::BadFile`] for unreadable data, a NaN/inf value or one beyond [`MAX_ABS_COORDINATE`] (named
+    /// by trajectory, knot and dimension).
     pub fn load(self) -> Result<ClusterInput, MomError> {
         let (n, t, m) = self.shape;
         let path = self.path;
@@ -199,6 +251,20 @@ impl ClusterSource {
                     pos / (t * m),
                     (pos / m) % t,
                     pos % m
+                ),
+            ));
+        }
+        if let Some(pos) = data.iter().position(|v| v.abs() > MAX_ABS_COORDINATE) {
+            return Err(bad(
+                &path,
+                format!(
+                    "value {:e} at trajectory {}, knot {}, dimension {} is beyond +-{MAX_ABS_COORDINATE:e}: \
+                     the distances between segments, stored as f32 (at most {:e}), would overflow",
+                    data[pos],
+                    pos / (t * m),
+                    (pos / m) % t,
+                    pos % m,
+                    f32::MAX
                 ),
             ));
         }
@@ -263,6 +329,43 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("trajectory 1, knot 2, dimension 1"), "{e}");
+    }
+
+    /// Issue 15: a `.npy` file with bytes after its array was read as if they were not there.
+    #[test]
+    fn npy_with_trailing_bytes_is_refused() {
+        let data = [0.0; 12];
+        let mut bytes = crate::npy_bytes(&data, &[2, 3, 2]).unwrap();
+        bytes.extend_from_slice(&[0u8; 5]);
+        let dir = std::env::temp_dir().join(format!("mom-cluster-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("trailing.npy");
+        std::fs::write(&p, &bytes).unwrap();
+        let e = ClusterSource::open(&p, FeatureSpace::Family)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("5 trailing bytes"), "{e}");
+        bytes.truncate(bytes.len() - 5 - 8);
+        std::fs::write(&p, &bytes).unwrap();
+        let e = ClusterSource::open(&p, FeatureSpace::Family)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("truncated"), "{e}");
+    }
+
+    /// Issue 15: a value beyond the f32 range was reported by the segment matrix's internal index.
+    #[test]
+    fn value_beyond_the_f32_range_is_named_by_trajectory_knot_and_dimension() {
+        let mut data: Vec<f64> = (0..2 * 3 * 2).map(f64::from).collect();
+        data[(3 + 1) * 2] = 1e300; // trajectory 1, knot 1, dim 0
+        let p = write("huge.npy", &data, &[2, 3, 2]);
+        let e = ClusterSource::open(&p, FeatureSpace::Family)
+            .unwrap()
+            .load()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("trajectory 1, knot 1, dimension 0"), "{e}");
+        assert!(e.contains("f32"), "{e}");
     }
 
     #[test]

@@ -100,10 +100,13 @@ impl Dataset {
         }
     }
 
-    /// Checks that the array lengths agree with the dimensions.
+    /// Checks that the array lengths agree with the dimensions and that the values can be trained on: every
+    /// start, state, control and cost finite, every start index below [`Dataset::n_starts`].
     ///
     /// # Errors
-    /// [`MomError::ShapeMismatch`] naming the inconsistent array; the errors of [`Dataset::with_clustering`].
+    /// [`MomError::ShapeMismatch`] naming the inconsistent array; the errors of [`Dataset::with_clustering`];
+    /// [`MomError::InvalidInput`] naming a non-finite value (solution, knot, dimension) or a start index out of
+    /// range.
     pub fn check(&self) -> Result<(), MomError> {
         let n = self.len();
         let checks = [
@@ -133,6 +136,53 @@ impl Dataset {
         }
         if let Some(c) = &self.clustering {
             c.check(n)?;
+        }
+        self.check_values()
+    }
+
+    /// Checks the values: every start, state, control and cost finite, every start index below
+    /// [`Dataset::n_starts`], at least as many attempts as solutions. A non-finite value is named by its
+    /// solution, knot and dimension.
+    fn check_values(&self) -> Result<(), MomError> {
+        let bad = |message: String| MomError::InvalidInput(message);
+        let arrays: [(&str, &[f64], usize, usize); 3] = [
+            ("start state", &self.x0s, 1, self.nx),
+            ("state", &self.states, self.knots(), self.nx),
+            ("control", &self.controls, self.horizon, self.nu),
+        ];
+        for (what, data, knots, dims) in arrays {
+            if let Some(pos) = data.iter().position(|v| !v.is_finite()) {
+                let per = knots.saturating_mul(dims).max(1);
+                let (solution, within) = (pos / per, pos % per);
+                let dims = dims.max(1);
+                return Err(bad(format!(
+                    "non-finite {what} value {} at solution {solution}, knot {}, dimension {}",
+                    data[pos],
+                    within / dims,
+                    within % dims
+                )));
+            }
+        }
+        if let Some((i, c)) = self.costs.iter().enumerate().find(|(_, c)| !c.is_finite()) {
+            return Err(bad(format!("non-finite cost {c} of solution {i}")));
+        }
+        if let Some((i, s)) = self
+            .start_index
+            .iter()
+            .enumerate()
+            .find(|(_, s)| **s as usize >= self.n_starts)
+        {
+            return Err(bad(format!(
+                "solution {i} has start index {s} but the dataset has {} starts",
+                self.n_starts
+            )));
+        }
+        if self.n_attempts < self.len() {
+            return Err(bad(format!(
+                "{} solutions from {} attempts",
+                self.len(),
+                self.n_attempts
+            )));
         }
         Ok(())
     }

@@ -88,7 +88,8 @@ pub use shard::{
 };
 pub use solve::{GuessFile, SolveReport, SolveRequest, prepare, solve, with_bounds};
 pub use warmstart::{
-    Guess, Method, RankedGuess, TrajectoryRegressor, WarmStartModel, WarmStartParams,
+    Guess, MIN_EXPERT_VALIDATION_SAMPLES, Method, OutOfRange, RankedGuess, TrajectoryRegressor,
+    WarmStartModel, WarmStartParams, small_classes,
 };
 
 /// Fraction of items whose label agrees with `truth` (0/1) under the best label permutation (for two labels);

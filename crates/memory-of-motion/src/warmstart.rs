@@ -7,6 +7,7 @@ use moe::{
     ConcatRegressor, KnnParams, KnnRegressor, Matrix, MixtureOfExperts, MlpParams, MlpRegressor,
     MoeError, Regressor, StoredModel, TrainObserver,
 };
+use ocp_core::Problem;
 use ocp_core::nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
@@ -181,6 +182,40 @@ impl WarmStartParams {
     }
 }
 
+/// Classes with fewer solutions than this train their expert without a validation split (on all their
+/// solutions), see [`WarmStartModel::train_with_labels`].
+pub const MIN_EXPERT_VALIDATION_SAMPLES: usize = 5;
+
+/// The classes (with their sizes) whose experts [`WarmStartModel::train_with_labels`] trains without a
+/// validation split: those of fewer than [`MIN_EXPERT_VALIDATION_SAMPLES`] solutions.
+pub fn small_classes(labels: &[usize]) -> Vec<(usize, usize)> {
+    let k = labels.iter().max().map_or(0, |m| m.saturating_add(1));
+    let mut sizes = vec![0usize; k.min(labels.len())];
+    for &l in labels {
+        if let Some(s) = sizes.get_mut(l) {
+            *s += 1;
+        }
+    }
+    sizes
+        .into_iter()
+        .enumerate()
+        .filter(|&(_, n)| n < MIN_EXPERT_VALIDATION_SAMPLES)
+        .collect()
+}
+
+/// One start-state entry outside the range of the training starts (see [`WarmStartModel::out_of_range`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutOfRange {
+    /// The dimension.
+    pub dim: usize,
+    /// The value given.
+    pub value: f64,
+    /// The smallest training start's value in that dimension.
+    pub min: f64,
+    /// The largest.
+    pub max: f64,
+}
+
 /// One candidate of [`WarmStartModel::predict_ranked`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct RankedGuess {
@@ -224,7 +259,27 @@ impl StoredModel for WarmStartModel {
         <MixtureOfExperts<TrajectoryRegressor> as StoredModel>::validate(&self.moe)?;
         <TrajectoryRegressor as StoredModel>::validate(&self.mlp)?;
         <KnnRegressor as StoredModel>::validate(&self.knn)?;
-        let outputs = (self.horizon + 1) * self.nx + self.horizon * self.nu;
+        let outputs = self
+            .horizon
+            .checked_add(1)
+            .and_then(|k| k.checked_mul(self.nx))
+            .and_then(|s| s.checked_add(self.horizon.checked_mul(self.nu)?))
+            .ok_or(MoeError::InvalidParam {
+                name: "horizon, nx, nu",
+                reason: format!(
+                    "horizon {} with nx {} and nu {} overflows",
+                    self.horizon, self.nx, self.nu
+                ),
+            })?;
+        if self.nx == 0 || self.nu == 0 || self.horizon == 0 {
+            return Err(MoeError::InvalidParam {
+                name: "horizon, nx, nu",
+                reason: format!(
+                    "horizon {}, nx {}, nu {}: none may be 0",
+                    self.horizon, self.nx, self.nu
+                ),
+            });
+        }
         for (what, r) in [
             ("mixture outputs", self.moe.n_outputs()),
             ("MLP outputs", self.mlp.n_outputs()),
@@ -280,9 +335,16 @@ impl WarmStartModel {
 
     /// Trains every predictor on a dataset and class labels (one per solution).
     ///
+    /// Small classes: the expert of a class of fewer than [`MIN_EXPERT_VALIDATION_SAMPLES`] solutions is
+    /// trained on all of them without a validation split (for its full epoch budget, early-stopped on the
+    /// training loss), so a clustering with one-member classes trains; the gate still learns every class.
+    /// [`small_classes`] lists them.
+    ///
     /// # Errors
-    /// [`MomError::LabelCount`], [`MomError::BadLabels`], [`MomError::ShapeMismatch`] for a cold control of
-    /// the wrong size; [`MomError::Model`] for training failures.
+    /// The errors of [`Dataset::check`] (non-finite values, start indices out of range);
+    /// [`MomError::TooFewSolutions`] for fewer than 2 solutions; [`MomError::LabelCount`],
+    /// [`MomError::BadLabels`], [`MomError::ShapeMismatch`] for a cold control of the wrong size;
+    /// [`MomError::Model`] for training failures.
     pub fn train_with_labels(
         ds: &Dataset,
         labels: &[usize],
@@ -290,6 +352,14 @@ impl WarmStartModel {
         params: &WarmStartParams,
         observer: &mut dyn TrainObserver,
     ) -> Result<Self, MomError> {
+        ds.check()?;
+        if ds.len() < 2 {
+            return Err(MomError::TooFewSolutions {
+                what: "training",
+                needed: 2,
+                got: ds.len(),
+            });
+        }
         crate::check_labels(labels, ds.len())?;
         if cold_control.len() != ds.nu {
             return Err(MomError::ShapeMismatch {
@@ -329,9 +399,16 @@ impl WarmStartModel {
         };
         let expert_seed = params.expert.clone().check()?.seed();
         let gate = params.gate.check()?;
+        let no_split = params.expert.clone().validation_fraction(0.0);
         let moe = MixtureOfExperts::fit_with(&x, &y, labels, &gate, observer, |c, xc, yc, obs| {
+            // The small-class rule: see `MIN_EXPERT_VALIDATION_SAMPLES`.
+            let p = if xc.rows() < MIN_EXPERT_VALIDATION_SAMPLES {
+                &no_split
+            } else {
+                &params.expert
+            };
             fit_pair(
-                &params.expert,
+                p,
                 expert_seed.wrapping_add(2 * c as u64 + 10),
                 xc,
                 yc,
@@ -435,6 +512,46 @@ impl WarmStartModel {
             .collect())
     }
 
+    /// The entries of `x0` outside the range of the training starts (per dimension, widened by a tenth of
+    /// the range on each side): predictions there are extrapolations. Empty when `x0` is inside.
+    pub fn out_of_range(&self, x0: &[f64]) -> Vec<OutOfRange> {
+        self.knn
+            .input_range()
+            .into_iter()
+            .zip(x0)
+            .enumerate()
+            .filter_map(|(dim, ((min, max), &value))| {
+                let margin = 0.1 * (max - min);
+                (!(value >= min - margin && value <= max + margin)).then_some(OutOfRange {
+                    dim,
+                    value,
+                    min,
+                    max,
+                })
+            })
+            .collect()
+    }
+
+    /// Clamps the controls of `guess` into the bounds of `problem` (its running knots' control boxes);
+    /// returns how many entries were changed. A non-finite prediction becomes the nearest bound (NaN: the
+    /// lower one).
+    pub fn clamp_to_bounds(guess: &mut Guess, problem: &Problem) -> usize {
+        let mut changed = 0;
+        for (u, m) in guess.1.iter_mut().zip(problem.running()) {
+            let Some(b) = m.bounds.as_ref() else {
+                continue;
+            };
+            for ((v, &lo), &hi) in u.iter_mut().zip(b.lower().iter()).zip(b.upper().iter()) {
+                let c = if v.is_nan() { lo } else { v.max(lo).min(hi) };
+                if c.to_bits() != v.to_bits() && c.is_finite() {
+                    *v = c;
+                    changed += 1;
+                }
+            }
+        }
+        changed
+    }
+
     /// Number of trainable parameters of the mixture (gate + experts) and of the MLP baseline.
     pub fn parameter_counts(&self) -> (usize, usize) {
         (self.moe.n_params(), self.mlp.n_params())
@@ -459,7 +576,30 @@ impl WarmStartModel {
     /// # Errors
     /// [`MomError::Model`] wrapping the model-file error.
     pub fn load(path: &Path, family: Option<&str>) -> Result<Self, MomError> {
-        let (_, model) = moe::read_model::<Self>(path, family)?;
+        let bytes = std::fs::read(path).map_err(|source| MomError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::decode(path, &bytes, family)
+    }
+
+    /// Decodes the bytes of a model file (`path` names it in messages), as [`WarmStartModel::load`]; the
+    /// header's system must be the family the payload was trained on.
+    ///
+    /// # Errors
+    /// [`MomError::Model`] wrapping the model-file error; [`MomError::BadFile`] for a header whose system
+    /// is not the payload's family.
+    pub fn decode(path: &Path, bytes: &[u8], family: Option<&str>) -> Result<Self, MomError> {
+        let (header, model) = moe::model_file::decode_model::<Self>(path, bytes, family)?;
+        if header.system != model.family {
+            return Err(MomError::BadFile {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the header says the model is of `{}` but it was trained on `{}`",
+                    header.system, model.family
+                ),
+            });
+        }
         Ok(model)
     }
 }

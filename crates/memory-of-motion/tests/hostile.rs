@@ -341,3 +341,278 @@ fn train_error_names_the_target_not_the_temporary_file() {
     assert!(err.contains("a-file"), "{err}");
     assert!(!err.contains(".tmp-"), "{err}");
 }
+
+/// A model trained once (on the fixture) for the tests of model files and predictions; the folder is kept
+/// for the test process's life.
+fn trained_model() -> PathBuf {
+    static MODEL: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    MODEL
+        .get_or_init(|| {
+            let dir = std::env::temp_dir().join(format!("mom-hostile-{}-model", std::process::id()));
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::create_dir_all(&dir).unwrap();
+            let model = dir.join("m.mom");
+            let (code, _, err) = mom(&["train", s(&fixture()), "--out", s(&model)]);
+            assert_eq!(code, 0, "{err}");
+            model
+        })
+        .clone()
+}
+
+/// A model file's header line (as JSON) and payload.
+fn split_model(bytes: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let nl = bytes.iter().position(|&b| b == b'\n').unwrap();
+    (
+        serde_json::from_slice(&bytes[..nl]).unwrap(),
+        bytes[nl + 1..].to_vec(),
+    )
+}
+
+/// A model file of `header` and `payload`, the length and checksum fixed up.
+fn forge_model(mut header: serde_json::Value, payload: &[u8]) -> Vec<u8> {
+    header["payload_len"] = payload.len().into();
+    header["payload_fnv1a64"] = format!("{:016x}", fnv(payload)).into();
+    let mut out = serde_json::to_vec(&header).unwrap();
+    out.push(b'\n');
+    out.extend_from_slice(payload);
+    out
+}
+
+fn warmstart(model: &Path, x0: &str) -> (i32, String, String) {
+    mom(&[
+        "warmstart",
+        "--model",
+        s(model),
+        "--x0",
+        x0,
+        "--method",
+        "mlp",
+        "--json",
+    ])
+}
+
+/// Issue 15: a model file with a valid checksum whose family name claims 2^62 bytes aborted
+/// `mom warmstart` with "memory allocation of 4611686018427387904 bytes failed".
+#[test]
+fn crafted_model_string_length_of_2_pow_62_is_an_error_not_an_abort() {
+    let (header, payload) = split_model(&std::fs::read(trained_model()).unwrap());
+    assert!(payload[0] < 251, "the family name's length is one byte");
+    let mut bad = vec![253u8];
+    bad.extend_from_slice(&(1u64 << 62).to_le_bytes());
+    bad.extend_from_slice(&payload[1..]);
+    let dir = TempDir::new("crafted-model");
+    let f = dir.path("crafted.mom");
+    std::fs::write(&f, forge_model(header, &bad)).unwrap();
+    let (code, _, err) = warmstart(&f, "0,0,0,0");
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("crafted.mom"), "{err}");
+    assert!(err.contains("larger than the payload"), "{err}");
+}
+
+/// Issue 15: a model header naming another family than its payload's was ignored.
+#[test]
+fn model_header_family_differing_from_its_payload_is_refused() {
+    let (mut header, payload) = split_model(&std::fs::read(trained_model()).unwrap());
+    header["system"] = "quadrotor-maze".into();
+    let dir = TempDir::new("family-mismatch");
+    let f = dir.path("m.mom");
+    std::fs::write(&f, forge_model(header, &payload)).unwrap();
+    let (code, _, err) = warmstart(&f, "0,0,0,0");
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("quadrotor-maze"), "{err}");
+    assert!(err.contains("m.mom"), "{err}");
+}
+
+/// Issue 15: `mom warmstart ... > /dev/full` panicked (exit 101).
+#[test]
+fn warmstart_to_dev_full_is_a_clear_error_not_a_panic() {
+    let out = Command::new(env!("CARGO_BIN_EXE_mom"))
+        .args(["warmstart", "--model", s(&trained_model())])
+        .args(["--x0", "0,0,0,0", "--method", "knn", "--json"])
+        .stdout(std::fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("standard output"), "{err}");
+}
+
+/// Issue 15: a start far outside the training range gave predicted controls around 1e301; they are clamped
+/// to the bounds, with a warning naming the dimension.
+#[test]
+fn far_out_of_range_x0_gives_clamped_controls_and_a_warning() {
+    let (code, out, err) = warmstart(&trained_model(), "1e300,0,0,0");
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("x0[0]"), "{err}");
+    assert!(err.contains("clamped"), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let us = v["us"].as_array().unwrap();
+    assert!(!us.is_empty());
+    for u in us {
+        for c in u.as_array().unwrap() {
+            let c = c.as_f64().expect("a finite control");
+            assert!(c.abs() < 1e3, "control {c} not clamped");
+        }
+    }
+    // Inside the range: no warning.
+    let (code, _, err) = warmstart(&trained_model(), "0,0,0,0");
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("warning"), "{err}");
+}
+
+/// The fixture, changed by `edit`, written (encoded without checks) to `dir/name`.
+fn edited_dataset(dir: &TempDir, name: &str, edit: impl FnOnce(&mut memory_of_motion::Dataset)) -> PathBuf {
+    let mut ds = dataset_file::load(&fixture()).unwrap();
+    edit(&mut ds);
+    let f = dir.path(name);
+    std::fs::write(&f, dataset_file::encode(&ds).unwrap()).unwrap();
+    f
+}
+
+/// Issue 15: a dataset with a NaN cost, a start index beyond its starts or an unknown family trained (the
+/// last failed only at `warmstart --solve`).
+#[test]
+fn nan_cost_bad_start_index_and_unknown_family_are_refused_at_training() {
+    let dir = TempDir::new("silent");
+    let cases = [
+        (
+            edited_dataset(&dir, "nan.momd", |d| d.costs[1] = f64::NAN),
+            "non-finite cost NaN of solution 1",
+        ),
+        (
+            edited_dataset(&dir, "start.momd", |d| d.start_index[0] = 1_000_000),
+            "start index 1000000",
+        ),
+        (
+            edited_dataset(&dir, "state.momd", |d| {
+                let i = d.knots() * d.nx + 2 * d.nx + 1; // solution 1, knot 2, dimension 1
+                d.states[i] = f64::INFINITY;
+            }),
+            "solution 1, knot 2, dimension 1",
+        ),
+        (
+            edited_dataset(&dir, "family.momd", |d| d.family = "no-such-family".into()),
+            "no-such-family",
+        ),
+    ];
+    for (f, want) in cases {
+        let (code, _, err) = mom(&["train", s(&f), "--out", s(&dir.path("m.mom"))]);
+        assert_eq!(code, 2, "{}: {err}", f.display());
+        assert!(err.contains(want), "{}: {err}", f.display());
+        assert!(!dir.path("m.mom").exists());
+    }
+}
+
+fn labels_file(dir: &TempDir, labels: &[u64]) -> PathBuf {
+    let f = dir.path("labels.json");
+    std::fs::write(&f, serde_json::to_vec(labels).unwrap()).unwrap();
+    f
+}
+
+/// Issue 15: a label of 2^32 aborted `mom train` (a vector of 2^32 classes was allocated).
+#[test]
+fn label_of_2_pow_32_is_a_clean_error_naming_the_labels_file() {
+    let dir = TempDir::new("labels");
+    let n = dataset_file::load(&fixture()).unwrap().len();
+    let mut labels = vec![0u64; n];
+    labels[1] = 1 << 32;
+    let f = labels_file(&dir, &labels);
+    let (code, _, err) = mom(&[
+        "train",
+        s(&fixture()),
+        "--labels",
+        s(&f),
+        "--out",
+        s(&dir.path("m.mom")),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("labels.json"), "{err}");
+    assert!(err.contains("4294967296"), "{err}");
+}
+
+/// Issue 15: one-member classes failed at training with "too few samples for a validation split"; their
+/// experts now train without a validation split, and the command says which classes those are.
+#[test]
+fn one_member_classes_train_without_a_validation_split() {
+    let dir = TempDir::new("tiny-classes");
+    let n = dataset_file::load(&fixture()).unwrap().len();
+    assert!(n >= 3);
+    let mut labels: Vec<u64> = vec![0; n];
+    labels[1] = 1;
+    labels[2] = 2;
+    let f = labels_file(&dir, &labels);
+    let model = dir.path("m.mom");
+    let (code, _, err) = mom(&[
+        "train",
+        s(&fixture()),
+        "--labels",
+        s(&f),
+        "--out",
+        s(&model),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("class 1 (1)") && err.contains("class 2 (1)"), "{err}");
+    assert!(err.contains("without a validation split"), "{err}");
+    let (code, _, err) = warmstart(&model, "0,0,0,0");
+    assert_eq!(code, 0, "{err}");
+}
+
+fn npy(dir: &TempDir, name: &str, data: &[f64], shape: &[u64], extra: &[u8]) -> PathBuf {
+    let mut bytes = memory_of_motion::npy_bytes(data, shape).unwrap();
+    bytes.extend_from_slice(extra);
+    let f = dir.path(name);
+    std::fs::write(&f, bytes).unwrap();
+    f
+}
+
+/// Issue 15: `mom cluster` accepted `--dims 0,0,1`, `--cutoff-ratio 2`, a `.npy` with trailing bytes, and
+/// reported a value beyond the f32 range by the segment matrix's index.
+#[test]
+fn cluster_refuses_repeated_dims_bad_ratio_trailing_bytes_and_huge_values() {
+    let dir = TempDir::new("cluster-silent");
+    let data: Vec<f64> = (0..4 * 5 * 3).map(|v| f64::from(v).sin()).collect();
+    let good = npy(&dir, "good.npy", &data, &[4, 5, 3], &[]);
+    let out = dir.path("c");
+    for (extra, want) in [
+        (vec!["--dims", "0,0,1"], "repeats dimension 0"),
+        (vec!["--cutoff-ratio", "2"], "cutoff_ratio"),
+        (vec!["--scale", "1e9,1,1"], "--scale entry 0"),
+    ] {
+        let mut args = vec!["cluster", s(&good), "--out", s(&out)];
+        args.extend_from_slice(&extra);
+        let (code, _, err) = mom(&args);
+        assert_eq!(code, 2, "{extra:?}: {err}");
+        assert!(err.contains(want), "{extra:?}: {err}");
+        assert!(!out.join("clusters.json").exists());
+    }
+    let trailing = npy(&dir, "trailing.npy", &data, &[4, 5, 3], b"junk");
+    let (code, _, err) = mom(&["cluster", s(&trailing), "--out", s(&out)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("trailing.npy") && err.contains("4 trailing bytes"), "{err}");
+    let mut huge = data.clone();
+    huge[(2 * 5 + 3) * 3 + 1] = 1e300; // trajectory 2, knot 3, dimension 1
+    let huge = npy(&dir, "huge.npy", &huge, &[4, 5, 3], &[]);
+    let (code, _, err) = mom(&["cluster", s(&huge), "--out", s(&out)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("trajectory 2, knot 3, dimension 1"), "{err}");
+    // The good file clusters.
+    let (code, _, err) = mom(&["cluster", s(&good), "--out", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+}
+
+/// Issue 15: `mom solve ... | head -c 10` panicked; like a closed pipe it ends quietly with 141.
+#[test]
+fn warmstart_into_a_closed_pipe_exits_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mom"))
+        .args(["warmstart", "--model", s(&trained_model())])
+        .args(["--x0", "0,0,0,0", "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

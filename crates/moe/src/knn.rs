@@ -188,6 +188,23 @@ impl KnnRegressor {
         &self.validation_mse
     }
 
+    /// The range `(min, max)` of every input dimension over the stored samples, in the inputs' units.
+    pub fn input_range(&self) -> Vec<(f64, f64)> {
+        let d = self.x.cols();
+        let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); d];
+        for r in self.x.iter_rows() {
+            for ((lo, hi), &v) in range.iter_mut().zip(r) {
+                *lo = lo.min(v);
+                *hi = hi.max(v);
+            }
+        }
+        range
+            .into_iter()
+            .zip(self.input.mean().iter().zip(self.input.scale()))
+            .map(|((lo, hi), (&m, &s))| (lo * s + m, hi * s + m))
+            .collect()
+    }
+
     /// Number of stored samples.
     pub fn n_samples(&self) -> usize {
         self.x.rows()

@@ -81,7 +81,9 @@ pub use matrix::Matrix;
 pub use mixture::{MixtureOfExperts, RankedPrediction};
 pub use mlp::{Mlp, MlpWorkspace};
 pub use mlp_regressor::MlpRegressor;
-pub use model_file::{Encoding, ModelHeader, StoredModel, read_header, read_model, write_model};
+pub use model_file::{
+    Encoding, ModelHeader, StoredModel, decode_model, read_header, read_model, write_model,
+};
 pub use param_budget::{hidden_width_for_budget, mixture_param_count, mlp_param_count};
 pub use regressor::{ConcatRegressor, Regressor};
 pub use standardize::Standardizer;

@@ -7,11 +7,30 @@ use crate::error::{MoeError, check_finite, check_len};
 /// Dense row-major `rows x cols` matrix of finite `f64`; one row per sample.
 ///
 /// Every constructor rejects NaN and infinite entries, so models never see them.
+///
+/// A decoded matrix (a model file's) goes through the same checks as [`Matrix::new`]: its shape must
+/// match its data and every entry must be finite.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "MatrixData")]
 pub struct Matrix {
     rows: usize,
     cols: usize,
     data: Vec<f64>,
+}
+
+/// The serialised form of a [`Matrix`], checked into one by [`Matrix::new`].
+#[derive(Deserialize)]
+struct MatrixData {
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+}
+
+impl TryFrom<MatrixData> for Matrix {
+    type Error = MoeError;
+    fn try_from(m: MatrixData) -> Result<Self, MoeError> {
+        Self::new(m.rows, m.cols, m.data)
+    }
 }
 
 impl Matrix {

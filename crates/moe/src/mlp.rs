@@ -20,7 +20,14 @@ pub struct Mlp {
 
 /// Number of trainable parameters of an MLP with these layer widths (`[n_in, hidden.., n_out]`).
 pub fn param_count(sizes: &[usize]) -> usize {
-    sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum()
+    checked_param_count(sizes).unwrap_or(usize::MAX)
+}
+
+/// [`param_count`], `None` when it overflows `usize` (layer sizes of a crafted model file).
+pub fn checked_param_count(sizes: &[usize]) -> Option<usize> {
+    sizes.windows(2).try_fold(0usize, |acc, w| {
+        w[0].checked_mul(w[1])?.checked_add(w[1])?.checked_add(acc)
+    })
 }
 
 impl Mlp {
@@ -102,11 +109,14 @@ impl Mlp {
                 reason: format!("invalid stored layer sizes {:?}", self.sizes),
             });
         }
-        check_len(
-            "stored parameter count",
-            param_count(&self.sizes),
-            self.params.len(),
-        )?;
+        let count = checked_param_count(&self.sizes).ok_or_else(|| MoeError::InvalidParam {
+            name: "layer sizes",
+            reason: format!(
+                "stored layer sizes {:?} overflow the parameter count",
+                self.sizes
+            ),
+        })?;
+        check_len("stored parameter count", count, self.params.len())?;
         crate::error::check_finite("stored parameters", &self.params, 1)
     }
 

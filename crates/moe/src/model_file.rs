@@ -324,7 +324,21 @@ pub fn read_model<T: StoredModel>(
 ) -> Result<(ModelHeader, T), MoeError> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(io_err(path))?;
-    let (header, payload) = parse_header(path, &bytes)?;
+    decode_model(path, &bytes, expected_system)
+}
+
+/// Decodes the bytes of a model file of type `T` (`path` names it in messages), with the checks of
+/// [`read_model`]. Every length and count the payload claims is bounded by the payload's size
+/// ([`decode_bincode_bounded`]); a header line is at most 64 KiB.
+///
+/// # Errors
+/// As [`read_model`], without [`MoeError::Io`].
+pub fn decode_model<T: StoredModel>(
+    path: &Path,
+    bytes: &[u8],
+    expected_system: Option<&str>,
+) -> Result<(ModelHeader, T), MoeError> {
+    let (header, payload) = parse_header(path, bytes)?;
     let corrupt = |reason: String| MoeError::Corrupt {
         path: path.to_path_buf(),
         reason,

@@ -257,7 +257,10 @@ fn parse_upper(bytes: &[u8]) -> Result<ParsedInput, RipserError> {
 fn parse_full(bytes: &[u8]) -> Result<ParsedInput, RipserError> {
     let lines = tokenized_lines(bytes)?;
     let n = lines.len();
-    let mut values = Vec::with_capacity(n * (n - 1) / 2);
+    // Bounded by the input's size: the rows are checked only as they are read.
+    let mut values = Vec::with_capacity(
+        (n.saturating_mul(n.saturating_sub(1)) / 2).min(bytes.len() / 2),
+    );
     for (i, (ln, toks)) in lines.iter().enumerate() {
         if toks.len() != n {
             return Err(perr(
@@ -281,7 +284,8 @@ fn parse_full(bytes: &[u8]) -> Result<ParsedInput, RipserError> {
 fn parse_points(bytes: &[u8]) -> Result<ParsedInput, RipserError> {
     let lines = tokenized_lines(bytes)?;
     let dim = lines[0].1.len();
-    let mut coords = Vec::with_capacity(lines.len() * dim);
+    // Bounded by the input's size: the rows are checked only as they are read.
+    let mut coords = Vec::with_capacity(lines.len().saturating_mul(dim).min(bytes.len() / 2));
     for (ln, toks) in &lines {
         if toks.len() != dim {
             return Err(perr(

@@ -126,6 +126,16 @@ impl Preprocess {
                 reason: format!("dimension {bad} out of range for {m_in} dimensions"),
             });
         }
+        if let Some((i, &d)) = dims
+            .iter()
+            .enumerate()
+            .find(|&(i, d)| dims[..i].contains(d))
+        {
+            return Err(TrajDistanceError::InvalidOption {
+                name: "dims",
+                reason: format!("dimension {d} is given twice (entry {i}); each may be kept once"),
+            });
+        }
         let m = dims.len();
         let weights: Vec<f64> = match &self.weights {
             Some(w) => w.clone(),

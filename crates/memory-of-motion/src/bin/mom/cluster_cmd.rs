@@ -150,14 +150,36 @@ fn options(args: &ClusterArgs, base: ClusterOptions) -> Result<ClusterOptions, M
         let old = o.preprocess.clone();
         let mut pre = Preprocess::new().knot_stride(args.knot_stride.unwrap_or(old.stride()));
         let dims = match &args.dims {
-            Some(d) => Some(parse_indices("--dims", d)?),
+            Some(d) => {
+                let dims = parse_indices("--dims", d)?;
+                if let Some((i, &d)) = dims
+                    .iter()
+                    .enumerate()
+                    .find(|&(i, d)| dims[..i].contains(d))
+                {
+                    return Err(MomError::InvalidInput(format!(
+                        "--dims entry {i} repeats dimension {d}; each dimension may be used once"
+                    )));
+                }
+                Some(dims)
+            }
             None => old.selected_dims().map(<[usize]>::to_vec),
         };
         if let Some(d) = dims {
             pre = pre.dims(d);
         }
         let weights = match &args.scale {
-            Some(s) => Some(parse_list("--scale", s)?),
+            Some(s) => {
+                let w = parse_list("--scale", s)?;
+                let max = memory_of_motion::cluster_input::MAX_DIM_WEIGHT;
+                if let Some((i, v)) = w.iter().enumerate().find(|(_, v)| v.abs() > max) {
+                    return Err(MomError::InvalidInput(format!(
+                        "--scale entry {i} is {v}; weights are at most {max:e} (segment distances are \
+                         stored as f32)"
+                    )));
+                }
+                Some(w)
+            }
             None if args.dims.is_none() => old.dim_weights().map(<[f64]>::to_vec),
             None => None,
         };

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use memory_of_motion::{
-    MomError, Registry, WarmStartModel, WarmStartParams, check_labels, cluster, dataset_file,
-    read_labels,
+    MIN_EXPERT_VALIDATION_SAMPLES, MomError, Registry, WarmStartModel, WarmStartParams,
+    check_labels, cluster, dataset_file, read_labels, small_classes,
 };
 
 #[derive(clap::Args)]
@@ -44,6 +44,31 @@ impl moe::TrainObserver for Log {
     }
 }
 
+/// Says which classes are too small for a validation split (their experts train on all their solutions).
+fn note_small_classes(labels: &[usize]) {
+    let small = small_classes(labels);
+    if small.is_empty() {
+        return;
+    }
+    let list: Vec<String> = small
+        .iter()
+        .take(10)
+        .map(|(c, n)| format!("class {c} ({n})"))
+        .collect();
+    let more = if small.len() > 10 {
+        format!(" and {} more", small.len() - 10)
+    } else {
+        String::new()
+    };
+    crate::note(format_args!(
+        "mom: warning: {} of fewer than {MIN_EXPERT_VALIDATION_SAMPLES} solutions: {}{more}; their experts \
+         train on all their solutions without a validation split (cluster with a larger --min-lifetime or \
+         --cutoff-ratio for fewer, larger classes)",
+        if small.len() == 1 { "1 class" } else { "classes" },
+        list.join(", ")
+    ));
+}
+
 pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
     // The model file's place is checked before the training.
     crate::output::check_output_file(&args.out)?;
@@ -53,7 +78,11 @@ pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
     let bar = indicatif::ProgressBar::new_spinner();
     let model = if let Some(path) = &args.labels {
         let labels = read_labels(path)?;
-        check_labels(&labels, ds.len())?;
+        check_labels(&labels, ds.len()).map_err(|e| MomError::BadFile {
+            path: path.clone(),
+            message: format!("{e} (the dataset {} has {})", args.dataset.display(), ds.len()),
+        })?;
+        note_small_classes(&labels);
         WarmStartModel::train_with_labels(
             &ds,
             &labels,
@@ -71,6 +100,9 @@ pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
                 c.num_clusters
             ));
             ds = ds.with_clustering(c)?;
+        }
+        if let Some(labels) = ds.labels() {
+            note_small_classes(labels);
         }
         WarmStartModel::train(&ds, &*family, &params, &mut Log(bar.clone()))?
     };

@@ -36,16 +36,41 @@ pub fn run_warmstart(args: &WarmstartArgs) -> Result<(), MomError> {
     let model = WarmStartModel::load(&args.model, None)?;
     let x0 = parse_list("--x0", &args.x0)?;
     let method: Method = args.method.parse()?;
-    let (xs, us) = if method.is_direct() {
+    // Outside the training starts' range the networks extrapolate: say so, and keep the controls inside
+    // the problem's bounds.
+    for r in model.out_of_range(&x0) {
+        crate::note(format_args!(
+            "mom: warning: x0[{}] = {} is outside the training starts' range [{}, {}]; the prediction is an \
+             extrapolation (its controls are clamped to the bounds)",
+            r.dim, r.value, r.min, r.max
+        ));
+    }
+    // A model of a family this build does not know still predicts (without clamping).
+    let problem = match Registry::builtin().get(&model.family) {
+        Ok(family) => Some(family.problem(&x0)?),
+        Err(_) if method.is_direct() && !args.solve => None,
+        Err(e) => return Err(e),
+    };
+    let mut guess = if method.is_direct() {
         model.predict(method, &x0)?
     } else {
-        let family = Registry::builtin().get(&model.family)?;
-        let problem = family.problem(&x0)?;
-        method_guesses(&model, method, &problem, &x0)?
+        let Some(problem) = &problem else {
+            return Err(MomError::NeedsProblem { method });
+        };
+        method_guesses(&model, method, problem, &x0)?
             .into_iter()
             .next()
             .ok_or(MomError::NoGuess { method })?
     };
+    if let Some(problem) = &problem {
+        let n = WarmStartModel::clamp_to_bounds(&mut guess, problem);
+        if n > 0 {
+            crate::note(format_args!(
+                "mom: warning: {n} predicted control entries were outside the bounds and are clamped to them"
+            ));
+        }
+    }
+    let (xs, us) = guess;
     let mut out = json!({
         "system": model.family,
         "method": method.to_string(),
