@@ -348,7 +348,8 @@ fn trained_model() -> PathBuf {
     static MODEL: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     MODEL
         .get_or_init(|| {
-            let dir = std::env::temp_dir().join(format!("mom-hostile-{}-model", std::process::id()));
+            let dir =
+                std::env::temp_dir().join(format!("mom-hostile-{}-model", std::process::id()));
             let _ = std::fs::remove_dir_all(&dir);
             std::fs::create_dir_all(&dir).unwrap();
             let model = dir.join("m.mom");
@@ -461,7 +462,11 @@ fn far_out_of_range_x0_gives_clamped_controls_and_a_warning() {
 }
 
 /// The fixture, changed by `edit`, written (encoded without checks) to `dir/name`.
-fn edited_dataset(dir: &TempDir, name: &str, edit: impl FnOnce(&mut memory_of_motion::Dataset)) -> PathBuf {
+fn edited_dataset(
+    dir: &TempDir,
+    name: &str,
+    edit: impl FnOnce(&mut memory_of_motion::Dataset),
+) -> PathBuf {
     let mut ds = dataset_file::load(&fixture()).unwrap();
     edit(&mut ds);
     let f = dir.path(name);
@@ -551,7 +556,10 @@ fn one_member_classes_train_without_a_validation_split() {
         s(&model),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("class 1 (1)") && err.contains("class 2 (1)"), "{err}");
+    assert!(
+        err.contains("class 1 (1)") && err.contains("class 2 (1)"),
+        "{err}"
+    );
     assert!(err.contains("without a validation split"), "{err}");
     let (code, _, err) = warmstart(&model, "0,0,0,0");
     assert_eq!(code, 0, "{err}");
@@ -588,7 +596,10 @@ fn cluster_refuses_repeated_dims_bad_ratio_trailing_bytes_and_huge_values() {
     let trailing = npy(&dir, "trailing.npy", &data, &[4, 5, 3], b"junk");
     let (code, _, err) = mom(&["cluster", s(&trailing), "--out", s(&out)]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("trailing.npy") && err.contains("4 trailing bytes"), "{err}");
+    assert!(
+        err.contains("trailing.npy") && err.contains("4 trailing bytes"),
+        "{err}"
+    );
     let mut huge = data.clone();
     huge[(2 * 5 + 3) * 3 + 1] = 1e300; // trajectory 2, knot 3, dimension 1
     let huge = npy(&dir, "huge.npy", &huge, &[4, 5, 3], &[]);

@@ -258,9 +258,8 @@ fn parse_full(bytes: &[u8]) -> Result<ParsedInput, RipserError> {
     let lines = tokenized_lines(bytes)?;
     let n = lines.len();
     // Bounded by the input's size: the rows are checked only as they are read.
-    let mut values = Vec::with_capacity(
-        (n.saturating_mul(n.saturating_sub(1)) / 2).min(bytes.len() / 2),
-    );
+    let mut values =
+        Vec::with_capacity((n.saturating_mul(n.saturating_sub(1)) / 2).min(bytes.len() / 2));
     for (i, (ln, toks)) in lines.iter().enumerate() {
         if toks.len() != n {
             return Err(perr(

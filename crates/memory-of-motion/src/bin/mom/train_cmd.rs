@@ -64,7 +64,11 @@ fn note_small_classes(labels: &[usize]) {
         "mom: warning: {} of fewer than {MIN_EXPERT_VALIDATION_SAMPLES} solutions: {}{more}; their experts \
          train on all their solutions without a validation split (cluster with a larger --min-lifetime or \
          --cutoff-ratio for fewer, larger classes)",
-        if small.len() == 1 { "1 class" } else { "classes" },
+        if small.len() == 1 {
+            "1 class"
+        } else {
+            "classes"
+        },
         list.join(", ")
     ));
 }
@@ -80,7 +84,11 @@ pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
         let labels = read_labels(path)?;
         check_labels(&labels, ds.len()).map_err(|e| MomError::BadFile {
             path: path.clone(),
-            message: format!("{e} (the dataset {} has {})", args.dataset.display(), ds.len()),
+            message: format!(
+                "{e} (the dataset {} has {})",
+                args.dataset.display(),
+                ds.len()
+            ),
         })?;
         note_small_classes(&labels);
         WarmStartModel::train_with_labels(
