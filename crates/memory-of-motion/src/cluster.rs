@@ -62,12 +62,27 @@ impl Clustering {
         sizes
     }
 
-    /// Checks one label per solution and labels in `0..num_clusters`, each used.
+    /// Checks one label per solution and labels in `0..num_clusters`, each used; no NaN among the bars,
+    /// lifetimes and separating distance (infinite deaths are essential bars); options that pass their own
+    /// check.
     ///
     /// # Errors
-    /// [`MomError::LabelCount`] or [`MomError::BadLabels`].
+    /// [`MomError::LabelCount`] or [`MomError::BadLabels`]; [`MomError::Cluster`] for invalid options.
     pub fn check(&self, n_solutions: usize) -> Result<(), MomError> {
         check_labels(&self.labels, n_solutions)?;
+        let values = self
+            .h1
+            .iter()
+            .flat_map(|&(b, d)| [b, d])
+            .chain(self.h1_lifetimes.iter().copied())
+            .chain(self.separating_distance);
+        if values.into_iter().any(f64::is_nan) {
+            return Err(MomError::BadLabels {
+                message: "the clustering's bars, lifetimes or separating distance contain NaN"
+                    .into(),
+            });
+        }
+        self.options.check()?;
         let k = self.labels.iter().max().map_or(0, |m| m + 1);
         if k != self.num_clusters {
             return Err(MomError::BadLabels {
