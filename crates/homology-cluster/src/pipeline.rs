@@ -132,6 +132,30 @@ impl ClusterOptions {
         if self.distance.n_threads == 0 {
             return bad("n_threads", "must be >= 1".into());
         }
+        let rel = self.distance.join_rel_tolerance;
+        if !(rel.is_finite() && rel >= 0.0) {
+            return bad(
+                "join_rel_tolerance",
+                format!("{rel}; must be finite and >= 0"),
+            );
+        }
+        // The preprocessing's data-independent parts (the rest is checked when it runs).
+        if self.preprocess.stride() == 0 {
+            return bad("knot_stride", "must be >= 1".into());
+        }
+        if let Some(w) = self.preprocess.dim_weights()
+            && let Some(v) = w.iter().find(|v| !(v.is_finite() && **v >= 0.0))
+        {
+            return bad("weights", format!("weight {v}; must be finite and >= 0"));
+        }
+        if let Some(t) = self.preprocess.simplify_tolerance()
+            && !(t.is_finite() && t >= 0.0)
+        {
+            return bad(
+                "simplify",
+                format!("tolerance {t}; must be finite and >= 0"),
+            );
+        }
         let ratio = self.half_life.cutoff_ratio;
         if !(0.0..=1.0).contains(&ratio) {
             return bad(

@@ -629,23 +629,27 @@ fn warmstart_into_a_closed_pipe_exits_quietly() {
 }
 
 /// Issue 15, found by the `dataset_decode` fuzz target: a clustered dataset whose stored clustering held a
-/// NaN (bars, lifetimes or options) decoded, and did not equal itself once re-encoded.
+/// NaN (bars, lifetimes, the join tolerance) or options that cannot run (knot stride 0) decoded, and did not
+/// equal itself once re-encoded.
 #[test]
 fn fuzz_dataset_with_nan_in_its_clustering_is_refused_or_round_trips() {
-    let input = std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data/fuzz/dataset_roundtrip_nan_clustering"),
-    )
-    .unwrap();
-    // The fuzz target's mode byte 1: the rest is a version-2 payload under a valid header.
-    let file = forge(&valid_v2(), &input[1..]);
-    match dataset_file::decode(Path::new("x.momd"), &file) {
-        Err(e) => assert!(e.to_string().contains("x.momd"), "{e}"),
-        Ok(ds) => {
-            let again =
-                dataset_file::decode(Path::new("x.momd"), &dataset_file::encode(&ds).unwrap())
-                    .unwrap();
-            assert!(again == ds, "does not round-trip");
+    for name in ["dataset_roundtrip_nan_clustering", "dataset_roundtrip_2"] {
+        let input = std::fs::read(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("tests/data/fuzz")
+                .join(name),
+        )
+        .unwrap();
+        // The fuzz target's mode byte 1: the rest is a version-2 payload under a valid header.
+        let file = forge(&valid_v2(), &input[1..]);
+        match dataset_file::decode(Path::new("x.momd"), &file) {
+            Err(e) => assert!(e.to_string().contains("x.momd"), "{name}: {e}"),
+            Ok(ds) => {
+                let again =
+                    dataset_file::decode(Path::new("x.momd"), &dataset_file::encode(&ds).unwrap())
+                        .unwrap();
+                assert!(again == ds, "{name}: does not round-trip");
+            }
         }
     }
 }
