@@ -135,5 +135,7 @@ def test_save_load_roundtrip_and_the_command_line_reads_it(model, cartpole_memor
     res = json.loads(out.stdout)
     gx, gu = model.predict(x0, "moe")
     np.testing.assert_array_equal(np.array(res["xs"]), gx)
-    np.testing.assert_array_equal(np.array(res["us"]), gu)
+    # `mom warmstart` knows the family's control bounds (the paper cart-pole's +-10 N) and clamps the
+    # predicted controls to them; `predict` returns the model's raw output.
+    np.testing.assert_array_equal(np.array(res["us"]), np.clip(gu, -10.0, 10.0))
     assert res["solution"]["converged"]

@@ -78,7 +78,9 @@ class WarmStartModel:
 
     def predict(self, x0: Any, method: str = "moe") -> Tuple[np.ndarray, np.ndarray]:
         """The initial guess of ``method`` (``"moe"``, ``"mlp"``, ``"knn"`` or ``"cold"``) for start
-        ``x0``: states ``(T + 1, nx)`` (the first row is ``x0``) and controls ``(T, nu)``."""
+        ``x0``: states ``(T + 1, nx)`` (the first row is ``x0``) and controls ``(T, nu)``. The controls are
+        the model's raw output: clamp them to your problem's bounds (``mom warmstart`` clamps them to a
+        built-in family's bounds, with a warning, for starts outside the training range)."""
         return self._native.predict(_f64(x0, 1, "x0"), method)
 
     def predict_ranked(self, x0: Any, top: int = 2) -> List[Dict[str, Any]]:
