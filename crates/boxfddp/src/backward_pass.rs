@@ -52,6 +52,8 @@ pub(crate) fn calc_diff(problem: &Problem, ws: &mut Workspace) -> (f64, f64) {
 }
 
 /// The Riccati recursion from the terminal node back to knot 0.
+///
+/// Compiled twice (AVX2 and portable; the same operations, so the same result), chosen at run time.
 pub(crate) fn backward_pass(
     problem: &Problem,
     ws: &mut Workspace,
@@ -59,74 +61,91 @@ pub(crate) fn backward_pass(
     is_feasible: bool,
     use_box: bool,
 ) -> Result<(), BackwardFailure> {
-    let (nx, horizon) = (ws.nx, ws.horizon);
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::has_avx2() {
+        #[allow(unsafe_code)]
+        // SAFETY: the CPU supports AVX2 (checked on the line above), the only requirement of this
+        // `#[target_feature(enable = "avx2")]` function; the function itself is safe code.
+        return unsafe { backward_pass_avx2(problem, ws, preg, is_feasible, use_box) };
+    }
+    backward_pass_impl(problem, ws, preg, is_feasible, use_box)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn backward_pass_avx2(
+    problem: &Problem,
+    ws: &mut Workspace,
+    preg: f64,
+    is_feasible: bool,
+    use_box: bool,
+) -> Result<(), BackwardFailure> {
+    backward_pass_impl(problem, ws, preg, is_feasible, use_box)
+}
+
+#[inline(always)]
+fn backward_pass_impl(
+    problem: &Problem,
+    ws: &mut Workspace,
+    preg: f64,
+    is_feasible: bool,
+    use_box: bool,
+) -> Result<(), BackwardFailure> {
+    let (nx, nu, horizon) = (ws.nx, ws.nu, ws.horizon);
     // Terminal node.
-    ws.vxx[horizon].copy_from(&ws.terminal_derivs.lxx);
-    for i in 0..nx {
-        ws.vxx[horizon][(i, i)] += preg;
+    {
+        let vxx = ws.vxx[horizon].as_mut_slice();
+        vxx.copy_from_slice(ws.terminal_derivs.lxx.as_slice());
+        for i in 0..nx {
+            vxx[i + i * nx] += preg;
+        }
+        let vx = ws.vx[horizon].as_mut_slice();
+        vx.copy_from_slice(ws.terminal_derivs.lx.as_slice());
+        if !is_feasible {
+            dense::gemv_n(nx, vxx, ws.fs[horizon].as_slice(), vx);
+        }
     }
-    ws.vx[horizon].copy_from(&ws.terminal_derivs.lx);
-    if !is_feasible {
-        dense::gemv_n(
-            nx,
-            ws.vxx[horizon].as_slice(),
-            ws.fs[horizon].as_slice(),
-            ws.vx[horizon].as_mut_slice(),
-        );
-    }
-    let nu = ws.nu;
     for t in (0..horizon).rev() {
         {
             let (vx_next, vxx_next) = (ws.vx[t + 1].as_slice(), ws.vxx[t + 1].as_slice());
             let (fx, fu, d) = (ws.fx[t].as_slice(), ws.fu[t].as_slice(), &ws.cost_derivs[t]);
-            let (fxt, fut) = (ws.fxt.as_mut_slice(), ws.fut.as_mut_slice());
-            dense::transpose(nx, nx, fx, fxt);
-            dense::transpose(nx, nu, fu, fut);
-            // W = Vxx' Fx and Wu = Vxx' Fu, then Fx^T W, Fx^T Wu, Fu^T Wu.
-            dense::gemm_nn(nx, nx, nx, vxx_next, fx, ws.vxx_fx.as_mut_slice(), false);
-            dense::gemm_nn(nx, nx, nu, vxx_next, fu, ws.vxx_fu.as_mut_slice(), false);
-            ws.qxx.copy_from(&d.lxx);
-            dense::gemm_nn(
-                nx,
-                nx,
-                nx,
-                fxt,
-                ws.vxx_fx.as_slice(),
-                ws.qxx.as_mut_slice(),
-                true,
-            );
-            ws.qxu.copy_from(&d.lxu);
-            dense::gemm_nn(
-                nx,
-                nx,
-                nu,
-                fxt,
-                ws.vxx_fu.as_slice(),
-                ws.qxu.as_mut_slice(),
-                true,
-            );
-            ws.quu.copy_from(&d.luu);
-            dense::gemm_nn(
-                nu,
-                nx,
-                nu,
-                fut,
-                ws.vxx_fu.as_slice(),
-                ws.quu.as_mut_slice(),
-                true,
-            );
-            ws.qx.copy_from(&d.lx);
-            dense::gemv_n(nx, fxt, vx_next, ws.qx.as_mut_slice());
-            ws.qu[t].copy_from(&d.lu);
-            dense::gemv_n(nu, fut, vx_next, ws.qu[t].as_mut_slice());
-        }
-        for i in 0..nu {
-            ws.quu[(i, i)] += preg;
+            // W = Vxx' Fx and Wu = Vxx' Fu, then Qxx = Lxx + Fx^T W, Qxu = Lxu + Fx^T Wu, Quu = Luu + Fu^T Wu.
+            // The last three are computed transposed, as Lxx^T + W^T Fx etc., so that the sparse Jacobians
+            // are the right factors whose zeros the products skip; entry (i, j) of the transpose sums the
+            // same products in the same order as entry (j, i) of the direct form, so the result is the
+            // direct form's bit for bit.
+            let (w, wu) = (ws.vxx_fx.as_mut_slice(), ws.vxx_fu.as_mut_slice());
+            let (wt, wut) = (ws.fxt.as_mut_slice(), ws.fut.as_mut_slice());
+            dense::gemm_nn(nx, nx, nx, vxx_next, fx, w, false);
+            dense::gemm_nn(nx, nx, nu, vxx_next, fu, wu, false);
+            dense::transpose(nx, nx, w, wt);
+            dense::transpose(nx, nu, wu, wut);
+            let (qxx, scratch) = (ws.qxx.as_mut_slice(), &mut ws.q_t[..nx * nx]);
+            dense::transpose(nx, nx, d.lxx.as_slice(), scratch);
+            dense::gemm_nn(nx, nx, nx, wt, fx, scratch, true);
+            dense::transpose(nx, nx, scratch, qxx);
+            let qxu_t = &mut ws.qxu_t[..nu * nx];
+            dense::transpose(nx, nu, d.lxu.as_slice(), qxu_t);
+            dense::gemm_nn(nu, nx, nx, wut, fx, qxu_t, true);
+            dense::transpose(nu, nx, qxu_t, ws.qxu.as_mut_slice());
+            let quu = ws.quu.as_mut_slice();
+            let quu_t = &mut ws.q_t[..nu * nu];
+            dense::transpose(nu, nu, d.luu.as_slice(), quu_t);
+            dense::gemm_nn(nu, nx, nu, wut, fu, quu_t, true);
+            dense::transpose(nu, nu, quu_t, quu);
+            for i in 0..nu {
+                quu[i + i * nu] += preg;
+            }
+            let qx = ws.qx.as_mut_slice();
+            qx.copy_from_slice(d.lx.as_slice());
+            dense::gemv_t(nx, fx, vx_next, qx);
+            let qu = ws.qu[t].as_mut_slice();
+            qu.copy_from_slice(d.lu.as_slice());
+            dense::gemv_t(nx, fu, vx_next, qu);
         }
 
-        let bounds = problem.running()[t].bounds.as_ref();
-        match bounds {
-            Some(b) if use_box && is_feasible && b.is_active() => box_gains(ws, t, b)?,
+        match problem.running()[t].bounds.as_ref() {
+            Some(b) if use_box && is_feasible && ws.bounded[t] => box_gains(ws, t, b)?,
             _ => unconstrained_gains(ws, t)?,
         }
 
@@ -166,6 +185,7 @@ pub(crate) fn backward_pass(
 
 /// `k = Quu^-1 Qu`, `K = Quu^-1 Qxu^T` by Cholesky (DDP and FDDP, and the box variants without bounds or
 /// while infeasible).
+#[inline(always)]
 fn unconstrained_gains(ws: &mut Workspace, t: usize) -> Result<(), BackwardFailure> {
     let (nx, nu) = (ws.nx, ws.nu);
     if nu == 0 {
@@ -177,46 +197,69 @@ fn unconstrained_gains(ws: &mut Workspace, t: usize) -> Result<(), BackwardFailu
     }
     ws.k[t].copy_from(&ws.qu[t]);
     cholesky::solve_in_place(&ws.llt, nu, ws.k[t].as_mut_slice());
-    // Column j of K is Quu^-1 times row j of Qxu.
-    for j in 0..nx {
-        let mut col = ws.gain[t].column_mut(j);
-        for i in 0..nu {
-            col[i] = ws.qxu[(j, i)];
-        }
-        cholesky::solve_in_place(&ws.llt, nu, col.as_mut_slice());
+    // Column j of K is Quu^-1 times row j of Qxu (column j of Qxu^T).
+    let gain = ws.gain[t].as_mut_slice();
+    gain.copy_from_slice(&ws.qxu_t[..nu * nx]);
+    for col in gain.chunks_exact_mut(nu) {
+        cholesky::solve_in_place(&ws.llt, nu, col);
     }
     Ok(())
 }
 
 /// Gains from the projected-Newton box QP on `du` in `[u_lb - u, u_ub - u]`, warm-started at the previous
 /// `k` (Crocoddyl's sign-flipped warm start); clamped rows of `K` and entries of `Qu` are zeroed.
+#[inline(always)]
 fn box_gains(
     ws: &mut Workspace,
     t: usize,
     bounds: &ocp_core::ControlBounds,
 ) -> Result<(), BackwardFailure> {
     let (nx, nu) = (ws.nx, ws.nu);
+    let (lower, upper, u) = (
+        bounds.lower().as_slice(),
+        bounds.upper().as_slice(),
+        ws.us[t].as_slice(),
+    );
+    let (du_lb, du_ub) = (ws.du_lb.as_mut_slice(), ws.du_ub.as_mut_slice());
     for i in 0..nu {
-        ws.du_lb[i] = bounds.lower()[i] - ws.us[t][i];
-        ws.du_ub[i] = bounds.upper()[i] - ws.us[t][i];
+        du_lb[i] = lower[i] - u[i];
+        du_ub[i] = upper[i] - u[i];
     }
     ws.box_qp
-        .solve(&ws.quu, &ws.qu[t], &ws.du_lb, &ws.du_ub, &ws.k[t])
+        .solve_slices(
+            ws.quu.as_slice(),
+            ws.qu[t].as_slice(),
+            du_lb,
+            du_ub,
+            ws.k[t].as_slice(),
+        )
         .map_err(|_| BackwardFailure)?;
     let free = ws.box_qp.free();
     let nf = free.len();
     let hinv = ws.box_qp.hff_inv();
+    // K_f = Hff^-1 Qxu_f^T (nf x nx); the clamped rows of K are zero.
     let gain = ws.gain[t].as_mut_slice();
-    gain.fill(0.0);
-    // K[fa, j] = sum_b Hff^-1[a, b] Qxu[j, fb]; K is nu x nx, Qxu is nx x nu (column-major).
-    let qxu = ws.qxu.as_slice();
-    for (gain_col, j) in gain.chunks_exact_mut(nu).zip(0..nx) {
-        for (a, &fa) in free.iter().enumerate() {
-            let mut s = 0.0;
-            for (b, &fb) in free.iter().enumerate() {
-                s += hinv[a + b * nf] * qxu[j + fb * nx];
+    if nf == nu {
+        dense::gemm_nn(nu, nu, nx, hinv, &ws.qxu_t[..nu * nx], gain, false);
+    } else {
+        // Qxu_f^T: the free rows of Qxu^T.
+        let qt = &mut ws.q_t[..nf * nx];
+        if nf > 0 {
+            for (qt_col, qxu_t_col) in qt.chunks_exact_mut(nf).zip(ws.qxu_t.chunks_exact(nu)) {
+                for (q, &fb) in qt_col.iter_mut().zip(free) {
+                    *q = qxu_t_col[fb];
+                }
             }
-            gain_col[fa] = s;
+        }
+        let kf = &mut ws.k_free[..nf * nx];
+        dense::gemm_nn(nf, nf, nx, hinv, qt, kf, false);
+        gain.fill(0.0);
+        if nf > 0 {
+            for (gain_col, kf_col) in gain.chunks_exact_mut(nu).zip(kf.chunks_exact(nf)) {
+                for (&fa, &v) in free.iter().zip(kf_col) {
+                    gain_col[fa] = v;
+                }
+            }
         }
     }
     for (k, &x) in ws.k[t].iter_mut().zip(ws.box_qp.x()) {

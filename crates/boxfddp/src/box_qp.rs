@@ -86,9 +86,8 @@ impl BoxQp {
         &self.hff_inv[..self.free.len() * self.free.len()]
     }
 
-    fn objective(&mut self, h: &DMatrix<f64>, q: &DVector<f64>, x: &[f64]) -> f64 {
+    fn objective(&mut self, hs: &[f64], q: &[f64], x: &[f64]) -> f64 {
         let n = self.n;
-        let hs = h.as_slice();
         for i in 0..n {
             self.hx[i] = 0.0;
         }
@@ -121,15 +120,166 @@ impl BoxQp {
         ub: &DVector<f64>,
         xinit: &DVector<f64>,
     ) -> Result<(), BoxQpFailure> {
+        self.solve_slices(
+            h.as_slice(),
+            q.as_slice(),
+            lb.as_slice(),
+            ub.as_slice(),
+            xinit.as_slice(),
+        )
+    }
+
+    /// [`BoxQp::solve`] on column-major slices. Up to 8 variables run a fixed-size copy of the same
+    /// iteration (same operations in the same order, hence the same result; a unit test checks it on
+    /// random problems); larger problems run the general loop.
+    #[inline(always)]
+    pub(crate) fn solve_slices(
+        &mut self,
+        h: &[f64],
+        q: &[f64],
+        lb: &[f64],
+        ub: &[f64],
+        xinit: &[f64],
+    ) -> Result<(), BoxQpFailure> {
+        match self.n {
+            1 => self.solve_fixed::<1>(h, q, lb, ub, xinit),
+            2 => self.solve_fixed::<2>(h, q, lb, ub, xinit),
+            3 => self.solve_fixed::<3>(h, q, lb, ub, xinit),
+            4 => self.solve_fixed::<4>(h, q, lb, ub, xinit),
+            5 => self.solve_fixed::<5>(h, q, lb, ub, xinit),
+            6 => self.solve_fixed::<6>(h, q, lb, ub, xinit),
+            7 => self.solve_fixed::<7>(h, q, lb, ub, xinit),
+            8 => self.solve_fixed::<8>(h, q, lb, ub, xinit),
+            _ => self.solve_generic(h, q, lb, ub, xinit),
+        }
+    }
+
+    /// The iteration on stack arrays of `N = n` entries (no allocation, no bounds checks in the loops).
+    #[inline(always)]
+    fn solve_fixed<const N: usize>(
+        &mut self,
+        h: &[f64],
+        q: &[f64],
+        lb: &[f64],
+        ub: &[f64],
+        xinit: &[f64],
+    ) -> Result<(), BoxQpFailure> {
+        let h = &h[..N * N];
+        // hm[j][i] = H[i, j] (columns).
+        let hm: [[f64; N]; N] = std::array::from_fn(|j| std::array::from_fn(|i| h[i + j * N]));
+        let q: [f64; N] = std::array::from_fn(|i| q[i]);
+        let lb: [f64; N] = std::array::from_fn(|i| lb[i]);
+        let ub: [f64; N] = std::array::from_fn(|i| ub[i]);
+        let mut x: [f64; N] = std::array::from_fn(|i| xinit[i].min(ub[i]).max(lb[i]));
+        let mut fold = objective_fixed(&hm, &q, &x);
+        let (mut free, mut clamped) = ([0usize; N], [0usize; N]);
+        let (mut nf, mut nc) = (0, 0);
+        // l[b][a]: row a, column b of the free Hessian's factor.
+        let mut l = [[0.0f64; N]; N];
+        let (mut g, mut qf) = ([0.0f64; N], [0.0f64; N]);
+        let (reg, th_accept, th_grad) = (
+            self.params.reg,
+            self.params.th_acceptstep,
+            self.params.th_grad,
+        );
+        for _ in 0..self.params.max_iter {
+            for (i, gi) in g.iter_mut().enumerate() {
+                let mut s = q[i];
+                for j in 0..N {
+                    s += hm[j][i] * x[j];
+                }
+                *gi = s;
+            }
+            nf = 0;
+            nc = 0;
+            for j in 0..N {
+                let at_lb = x[j] == lb[j] && g[j] > 0.0;
+                let at_ub = x[j] == ub[j] && g[j] < 0.0;
+                if at_lb || at_ub {
+                    clamped[nc] = j;
+                    nc += 1;
+                } else {
+                    free[nf] = j;
+                    nf += 1;
+                }
+            }
+            let (fr, cl) = (&free[..nf], &clamped[..nc]);
+            for (b, &fj) in fr.iter().enumerate() {
+                for (a, &fi) in fr.iter().enumerate() {
+                    l[b][a] = hm[fj][fi];
+                }
+                l[b][b] += reg;
+            }
+            if !factor_fixed(&mut l, nf) {
+                return Err(BoxQpFailure);
+            }
+            for (a, &fi) in fr.iter().enumerate() {
+                let mut s = q[fi];
+                for &fj in fr {
+                    s += hm[fj][fi] * x[fj];
+                }
+                for &cj in cl {
+                    s += hm[cj][fi] * x[cj];
+                }
+                qf[a] = s;
+            }
+            let mut col = qf;
+            solve_fixed(&l, nf, &mut col);
+            let mut dx = [0.0f64; N];
+            for (a, &fi) in fr.iter().enumerate() {
+                dx[fi] = -col[a];
+                g[fi] = -qf[a];
+            }
+            for &alpha in &self.params.alphas {
+                let xnew: [f64; N] =
+                    std::array::from_fn(|i| (x[i] + alpha * dx[i]).min(ub[i]).max(lb[i]));
+                let fnew = objective_fixed(&hm, &q, &xnew);
+                let mut gdx = 0.0;
+                for i in 0..N {
+                    gdx += g[i] * (x[i] - xnew[i]);
+                }
+                if fold - fnew > th_accept * gdx {
+                    x = xnew;
+                    fold = fnew;
+                    break;
+                }
+            }
+            let qf_inf = qf[..nf].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if qf_inf <= th_grad {
+                break;
+            }
+        }
+        self.x[..N].copy_from_slice(&x);
+        self.free.clear();
+        self.free.extend_from_slice(&free[..nf]);
+        self.clamped.clear();
+        self.clamped.extend_from_slice(&clamped[..nc]);
+        for b in 0..nf {
+            let mut col = [0.0f64; N];
+            col[b] = 1.0;
+            solve_fixed(&l, nf, &mut col);
+            self.hff_inv[b * nf..(b + 1) * nf].copy_from_slice(&col[..nf]);
+        }
+        Ok(())
+    }
+
+    /// The general iteration (any `n`), on the workspace's vectors.
+    fn solve_generic(
+        &mut self,
+        hs: &[f64],
+        q: &[f64],
+        lb: &[f64],
+        ub: &[f64],
+        xinit: &[f64],
+    ) -> Result<(), BoxQpFailure> {
         let n = self.n;
-        let hs = h.as_slice();
         for i in 0..n {
             self.x[i] = xinit[i].min(ub[i]).max(lb[i]);
         }
         // The objective at the current x: computed once, then carried over from accepted trials (it is a
         // function of x alone, so this equals recomputing it).
         let x0 = std::mem::take(&mut self.x);
-        let mut fold = self.objective(h, q, &x0);
+        let mut fold = self.objective(hs, q, &x0);
         self.x = x0;
         for _ in 0..self.params.max_iter {
             // Gradient and active set.
@@ -189,7 +339,7 @@ impl BoxQp {
                     self.xnew[i] = (x[i] + alpha * self.dx[i]).min(ub[i]).max(lb[i]);
                 }
                 let xnew = std::mem::take(&mut self.xnew);
-                let fnew = self.objective(h, q, &xnew);
+                let fnew = self.objective(hs, q, &xnew);
                 let mut gdx = 0.0;
                 for i in 0..n {
                     gdx += self.g[i] * (x[i] - xnew[i]);
@@ -223,6 +373,67 @@ impl BoxQp {
             cholesky::solve_in_place(&self.llt[..nf * nf], nf, &mut self.col[..nf]);
             self.hff_inv[b * nf..(b + 1) * nf].copy_from_slice(&self.col[..nf]);
         }
+    }
+}
+
+/// `1/2 x^T H x + q^T x` with the sums in the order of [`BoxQp::objective`].
+#[inline(always)]
+fn objective_fixed<const N: usize>(hm: &[[f64; N]; N], q: &[f64; N], x: &[f64; N]) -> f64 {
+    let mut hx = [0.0f64; N];
+    for j in 0..N {
+        for i in 0..N {
+            hx[i] += hm[j][i] * x[j];
+        }
+    }
+    let mut xhx = 0.0;
+    let mut qx = 0.0;
+    for i in 0..N {
+        xhx += x[i] * hx[i];
+        qx += q[i] * x[i];
+    }
+    0.5 * xhx + qx
+}
+
+/// [`cholesky::factor`] of the leading `n x n` block of `l` (`l[col][row]`), same operations.
+#[inline(always)]
+fn factor_fixed<const N: usize>(l: &mut [[f64; N]; N], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = l[j][j];
+        for k in 0..j {
+            d -= l[k][j] * l[k][j];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        l[j][j] = d;
+        for i in (j + 1)..n {
+            let mut s = l[j][i];
+            for k in 0..j {
+                s -= l[k][i] * l[k][j];
+            }
+            l[j][i] = s / d;
+        }
+    }
+    true
+}
+
+/// [`cholesky::solve_in_place`] with the factor of [`factor_fixed`], same operations.
+#[inline(always)]
+fn solve_fixed<const N: usize>(l: &[[f64; N]; N], n: usize, b: &mut [f64; N]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[k][i] * b[k];
+        }
+        b[i] = s / l[i][i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[i][k] * b[k];
+        }
+        b[i] = s / l[i][i];
     }
 }
 
@@ -284,5 +495,58 @@ mod tests {
             &DVector::zeros(1),
         );
         assert_eq!(r, Err(BoxQpFailure));
+    }
+}
+
+#[cfg(test)]
+mod fixed_size_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A random QP of size `n`: `H = A A^T + 0.1 I` (sometimes indefinite: `- 2 I`), box `[-w, w]`
+    /// around random centres, a random warm start.
+    fn problem(
+        n: usize,
+    ) -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+        (
+            prop::collection::vec(-2.0..2.0f64, n * n),
+            prop::collection::vec(-5.0..5.0f64, n),
+            prop::collection::vec(-1.0..1.0f64, n),
+            prop::collection::vec(0.0..2.0f64, n),
+            prop::collection::vec(-3.0..3.0f64, n),
+            any::<bool>(),
+        )
+            .prop_map(move |(a, q, c, w, x0, indefinite)| {
+                let mut h = vec![0.0; n * n];
+                for i in 0..n {
+                    for j in 0..n {
+                        h[i + j * n] = (0..n).map(|k| a[i + k * n] * a[j + k * n]).sum();
+                    }
+                    h[i + i * n] += if indefinite { -2.0 } else { 0.1 };
+                }
+                let lb = c.iter().zip(&w).map(|(c, w)| c - w).collect();
+                let ub = c.iter().zip(&w).map(|(c, w)| c + w).collect();
+                (h, q, lb, ub, x0)
+            })
+    }
+
+    proptest! {
+        /// The fixed-size iteration gives bit for bit what the general one gives.
+        #[test]
+        fn fixed_size_path_equals_the_general_one(
+            (n, (h, q, lb, ub, x0)) in (1usize..=8).prop_flat_map(|n| (Just(n), problem(n)))
+        ) {
+            let params = BoxQpParams::default();
+            let (mut fast, mut general) = (BoxQp::new(n, params.clone()), BoxQp::new(n, params));
+            let a = fast.solve_slices(&h, &q, &lb, &ub, &x0);
+            let b = general.solve_generic(&h, &q, &lb, &ub, &x0);
+            prop_assert_eq!(a, b);
+            if a.is_ok() {
+                prop_assert_eq!(fast.x(), general.x());
+                prop_assert_eq!(fast.free(), general.free());
+                prop_assert_eq!(fast.clamped(), general.clamped());
+                prop_assert_eq!(fast.hff_inv(), general.hff_inv());
+            }
+        }
     }
 }

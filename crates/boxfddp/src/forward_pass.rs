@@ -12,6 +12,8 @@ pub(crate) struct ForwardFailure;
 
 /// Runs the trial of step length `alpha` into `xs_try`/`us_try`, writing every knot's next state and cost
 /// into the model data; returns the trial's total cost.
+///
+/// Compiled twice (AVX2 and portable; the same operations, so the same result), chosen at run time.
 pub(crate) fn forward_pass(
     problem: &Problem,
     variant: Variant,
@@ -19,45 +21,79 @@ pub(crate) fn forward_pass(
     alpha: f64,
     is_feasible: bool,
 ) -> Result<f64, ForwardFailure> {
-    let horizon = ws.horizon;
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::has_avx2() {
+        #[allow(unsafe_code)]
+        // SAFETY: the CPU supports AVX2 (checked on the line above), the only requirement of this
+        // `#[target_feature(enable = "avx2")]` function; the function itself is safe code.
+        return unsafe { forward_pass_avx2(problem, variant, ws, alpha, is_feasible) };
+    }
+    forward_pass_impl(problem, variant, ws, alpha, is_feasible)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn forward_pass_avx2(
+    problem: &Problem,
+    variant: Variant,
+    ws: &mut Workspace,
+    alpha: f64,
+    is_feasible: bool,
+) -> Result<f64, ForwardFailure> {
+    forward_pass_impl(problem, variant, ws, alpha, is_feasible)
+}
+
+#[inline(always)]
+fn forward_pass_impl(
+    problem: &Problem,
+    variant: Variant,
+    ws: &mut Workspace,
+    alpha: f64,
+    is_feasible: bool,
+) -> Result<f64, ForwardFailure> {
+    let (nx, nu, horizon) = (ws.nx, ws.nu, ws.horizon);
     let gapped = variant.is_feasibility_driven() && !is_feasible && alpha != 1.0;
+    let clamp = variant.is_box();
     let mut cost = 0.0;
     for (t, m) in problem.running().iter().enumerate() {
         // The trial state at knot t.
         {
-            let (prev, xs_try) = (
-                if t == 0 {
-                    problem.x0()
-                } else {
-                    &ws.xnext[t - 1]
-                },
-                &mut ws.xs_try[t],
-            );
+            let prev = if t == 0 {
+                problem.x0().as_slice()
+            } else {
+                ws.xnext[t - 1].as_slice()
+            };
+            let xs_try = &mut ws.xs_try[t].as_mut_slice()[..nx];
             if gapped {
-                for i in 0..ws.nx {
-                    xs_try[i] = prev[i] + ws.fs[t][i] * (alpha - 1.0);
+                let fs = ws.fs[t].as_slice();
+                for i in 0..nx {
+                    xs_try[i] = prev[i] + fs[i] * (alpha - 1.0);
                 }
             } else {
-                xs_try.copy_from(prev);
+                xs_try.copy_from_slice(&prev[..nx]);
+            }
+            let (xs, dx) = (ws.xs[t].as_slice(), &mut ws.dx.as_mut_slice()[..nx]);
+            for i in 0..nx {
+                dx[i] = xs_try[i] - xs[i];
             }
         }
-        for i in 0..ws.nx {
-            ws.dx[i] = ws.xs_try[t][i] - ws.xs[t][i];
-        }
-        let u = &mut ws.us_try[t];
-        for i in 0..ws.nu {
-            u[i] = ws.us[t][i] - ws.k[t][i] * alpha;
-        }
-        dense::gemv_n_sub(
-            ws.nu,
-            ws.gain[t].as_slice(),
-            ws.dx.as_slice(),
-            u.as_mut_slice(),
-        );
-        if variant.is_box()
-            && let Some(b) = m.bounds.as_ref().filter(|b| b.is_active())
         {
-            b.clamp(u);
+            let u = &mut ws.us_try[t].as_mut_slice()[..nu];
+            let (us, k) = (ws.us[t].as_slice(), ws.k[t].as_slice());
+            for i in 0..nu {
+                u[i] = us[i] - k[i] * alpha;
+            }
+            dense::gemv_n_sub(nu, ws.gain[t].as_slice(), ws.dx.as_slice(), u);
+            if clamp
+                && ws.bounded[t]
+                && let Some(b) = m.bounds.as_ref()
+            {
+                // ControlBounds::clamp, inline.
+                let (lo, hi) = (b.lower().as_slice(), b.upper().as_slice());
+                for ((v, &lo), &hi) in u.iter_mut().zip(lo).zip(hi) {
+                    *v = v.max(lo).min(hi);
+                }
+            }
         }
         m.dynamics
             .step(&ws.xs_try[t], &ws.us_try[t], &mut ws.xnext[t]);
@@ -74,14 +110,15 @@ pub(crate) fn forward_pass(
         Variant::Ddp => false,
     };
     {
-        let prev = &ws.xnext[horizon - 1];
-        let x_t = &mut ws.xs_try[horizon];
+        let prev = ws.xnext[horizon - 1].as_slice();
+        let x_t = ws.xs_try[horizon].as_mut_slice();
         if terminal_gapped {
-            for i in 0..ws.nx {
-                x_t[i] = prev[i] + ws.fs[horizon][i] * (alpha - 1.0);
+            let fs = ws.fs[horizon].as_slice();
+            for i in 0..nx {
+                x_t[i] = prev[i] + fs[i] * (alpha - 1.0);
             }
         } else {
-            x_t.copy_from(prev);
+            x_t.copy_from_slice(prev);
         }
     }
     ws.terminal_cost = problem.terminal().value(&ws.xs_try[horizon]);

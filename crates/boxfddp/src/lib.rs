@@ -41,6 +41,7 @@ mod dense;
 mod error;
 mod forward_pass;
 mod params;
+mod simd;
 mod solver;
 mod workspace;
 

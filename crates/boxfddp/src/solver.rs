@@ -90,6 +90,7 @@ impl Solver for BoxFddp {
         // Gains start at zero, as in a freshly allocated Crocoddyl solver.
         ws.k.iter_mut().for_each(|k| k.fill(0.0));
         ws.gain.iter_mut().for_each(|k| k.fill(0.0));
+        ws.set_bounds(problem);
         observer.observe_init(problem);
         let solution = run(problem, &self.params, &mut ws, guess.is_feasible, observer);
         self.ws = Some(ws);

@@ -2,7 +2,7 @@
 //! problem shape and reused across solves.
 
 use nalgebra::{DMatrix, DVector};
-use ocp_core::{CostDerivatives, TerminalDerivatives};
+use ocp_core::{ControlBounds, CostDerivatives, Problem, TerminalDerivatives};
 
 use crate::BoxQp;
 
@@ -50,6 +50,13 @@ pub(crate) struct Workspace {
     pub du_ub: DVector<f64>,
     pub dx: DVector<f64>,
     pub tmp_x: DVector<f64>,
+    /// `Qxu^T` (`nu x nx`), the transposed products of the backward pass (`nx x nx` scratch, also
+    /// `Qxu_f^T` of the box gains) and the free rows `K_f` of the box gains (`nf x nx`, `nf <= nu`).
+    pub qxu_t: Vec<f64>,
+    pub q_t: Vec<f64>,
+    pub k_free: Vec<f64>,
+    /// Whether knot `t` has active control bounds (Crocoddyl's `has_control_limits`), set per solve.
+    pub bounded: Vec<bool>,
     pub box_qp: BoxQp,
 }
 
@@ -92,12 +99,23 @@ impl Workspace {
             du_ub: DVector::zeros(nu),
             dx: DVector::zeros(nx),
             tmp_x: DVector::zeros(nx),
+            qxu_t: vec![0.0; nu * nx],
+            q_t: vec![0.0; nx.max(nu) * nx.max(nu)],
+            k_free: vec![0.0; nu * nx],
+            bounded: vec![false; horizon],
             box_qp,
         }
     }
 
     pub fn fits(&self, horizon: usize, nx: usize, nu: usize) -> bool {
         self.horizon == horizon && self.nx == nx && self.nu == nu
+    }
+
+    /// Records which knots have active control bounds.
+    pub fn set_bounds(&mut self, problem: &Problem) {
+        for (b, m) in self.bounded.iter_mut().zip(problem.running()) {
+            *b = m.bounds.as_ref().is_some_and(ControlBounds::is_active);
+        }
     }
 }
 
