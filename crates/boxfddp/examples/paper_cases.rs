@@ -7,7 +7,11 @@
 //! (`cpu_us_min`, `cpu_us_med`, `wall_us_min`, `cpu_us_all`). Solve 0 is untimed (it also warms the
 //! workspace); solves 1..=REPS are timed, each from the same guess with the solver's reused workspace.
 //!
-//! usage: `paper_cases cartpole|quadrotor MAXITER REPS < cases.txt > ours.jsonl`
+//! usage: `paper_cases cartpole|quadrotor|maze MAXITER REPS < cases.txt > ours.jsonl`
+//!
+//! `maze` solves the quadrotor's case lines in the paper's maze (`dynamics::quadrotor_maze_problem`, the
+//! same dynamics, bounds and goal plus the collision cost): no Crocoddyl counterpart, it measures what the
+//! collision cost adds to an iteration.
 //!
 //! With `MAXITER` fixed to the case's iteration count the solve is identical; the time per iteration is
 //! `cpu_us_med / n_iterations`, the same division as for Crocoddyl's output.
@@ -18,7 +22,10 @@ use std::io::{BufRead, Write};
 use std::time::Instant;
 
 use boxfddp::{BoxFddp, Variant};
-use dynamics::{CartpoleTask, QuadrotorTask, paper_cartpole_problem, paper_quadrotor_problem};
+use dynamics::{
+    CartpoleTask, Maze, MazeTask, QuadrotorTask, paper_cartpole_problem, paper_quadrotor_problem,
+    quadrotor_maze_problem,
+};
 use ocp_core::nalgebra::DVector;
 use ocp_core::{InitialGuess, NoObserver, Problem, Solver};
 
@@ -38,7 +45,7 @@ fn thread_cpu_us() -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     if args.len() != 4 {
-        eprintln!("usage: paper_cases cartpole|quadrotor MAXITER REPS < cases > out.jsonl");
+        eprintln!("usage: paper_cases cartpole|quadrotor|maze MAXITER REPS < cases > out.jsonl");
         std::process::exit(2);
     }
     let which = args[1].as_str();
@@ -46,14 +53,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let reps: usize = args[3].parse()?;
     let (nx, nu, horizon) = match which {
         "cartpole" => (4, 1, CartpoleTask::default().horizon),
-        "quadrotor" => (12, 4, QuadrotorTask::default().horizon),
+        "quadrotor" | "maze" => (12, 4, QuadrotorTask::default().horizon),
         _ => return Err(format!("unknown model {which}").into()),
     };
+    let maze = std::sync::Arc::new(Maze::paper());
     let build = |x0: DVector<f64>| -> Result<Problem, dynamics::DynamicsError> {
-        if which == "cartpole" {
-            paper_cartpole_problem(x0, &CartpoleTask::default())
-        } else {
-            paper_quadrotor_problem(x0, &QuadrotorTask::default())
+        match which {
+            "cartpole" => paper_cartpole_problem(x0, &CartpoleTask::default()),
+            "maze" => {
+                quadrotor_maze_problem(x0, std::sync::Arc::clone(&maze), &MazeTask::default())
+            }
+            _ => paper_quadrotor_problem(x0, &QuadrotorTask::default()),
         }
     };
     let mut params = boxfddp::SolverParams::new(Variant::BoxFddp);

@@ -6,6 +6,19 @@ use ocp_core::Problem;
 use crate::workspace::{Workspace, inf_norm};
 use crate::{cholesky, dense};
 
+/// What the backward pass does at knots with control bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct BoxOptions {
+    /// Box variant (bounds honoured at all).
+    pub use_box: bool,
+    /// The box QP also while infeasible.
+    pub when_infeasible: bool,
+    /// `Vx` and `Qu` of the step the box QP takes (see `SolverParams::consistent_clamping`).
+    pub consistent: bool,
+    /// Feedback only for controls strictly inside their bounds (see `SolverParams::interior_feedback`).
+    pub interior_feedback: bool,
+}
+
 /// The backward pass failed: `Quu` (or the free block) not positive definite, or non-finite values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct BackwardFailure;
@@ -59,16 +72,16 @@ pub(crate) fn backward_pass(
     ws: &mut Workspace,
     preg: f64,
     is_feasible: bool,
-    use_box: bool,
+    opts: BoxOptions,
 ) -> Result<(), BackwardFailure> {
     #[cfg(target_arch = "x86_64")]
     if crate::simd::has_avx2() {
         #[allow(unsafe_code)]
         // SAFETY: the CPU supports AVX2 (checked on the line above), the only requirement of this
         // `#[target_feature(enable = "avx2")]` function; the function itself is safe code.
-        return unsafe { backward_pass_avx2(problem, ws, preg, is_feasible, use_box) };
+        return unsafe { backward_pass_avx2(problem, ws, preg, is_feasible, opts) };
     }
-    backward_pass_impl(problem, ws, preg, is_feasible, use_box)
+    backward_pass_impl(problem, ws, preg, is_feasible, opts)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -78,9 +91,9 @@ fn backward_pass_avx2(
     ws: &mut Workspace,
     preg: f64,
     is_feasible: bool,
-    use_box: bool,
+    opts: BoxOptions,
 ) -> Result<(), BackwardFailure> {
-    backward_pass_impl(problem, ws, preg, is_feasible, use_box)
+    backward_pass_impl(problem, ws, preg, is_feasible, opts)
 }
 
 #[inline(always)]
@@ -89,7 +102,7 @@ fn backward_pass_impl(
     ws: &mut Workspace,
     preg: f64,
     is_feasible: bool,
-    use_box: bool,
+    opts: BoxOptions,
 ) -> Result<(), BackwardFailure> {
     let (nx, nu, horizon) = (ws.nx, ws.nu, ws.horizon);
     // Terminal node.
@@ -111,27 +124,34 @@ fn backward_pass_impl(
             let (fx, fu, d) = (ws.fx[t].as_slice(), ws.fu[t].as_slice(), &ws.cost_derivs[t]);
             // W = Vxx' Fx and Wu = Vxx' Fu, then Qxx = Lxx + Fx^T W, Qxu = Lxu + Fx^T Wu, Quu = Luu + Fu^T Wu.
             // The last three are computed transposed, as Lxx^T + W^T Fx etc., so that the sparse Jacobians
-            // are the right factors whose zeros the products skip; entry (i, j) of the transpose sums the
-            // same products in the same order as entry (j, i) of the direct form, so the result is the
-            // direct form's bit for bit.
+            // are the right factors whose zeros the products skip (dense::SparseCols); entry (i, j) of the
+            // transpose sums the same products in the same order as entry (j, i) of the direct form, so the
+            // result is the direct form's bit for bit.
             let (w, wu) = (ws.vxx_fx.as_mut_slice(), ws.vxx_fu.as_mut_slice());
             let (wt, wut) = (ws.fxt.as_mut_slice(), ws.fut.as_mut_slice());
-            dense::gemm_nn(nx, nx, nx, vxx_next, fx, w, false);
-            dense::gemm_nn(nx, nx, nu, vxx_next, fu, wu, false);
+            let (sfx, sfu) = (&mut ws.fx_sparse, &mut ws.fu_sparse);
+            sfx.build(fx);
+            sfu.build(fu);
+            let vxx_finite = dense::is_finite(vxx_next);
+            w.fill(0.0);
+            sfx.gemm::<true>(nx, vxx_next, fx, w, vxx_finite);
+            wu.fill(0.0);
+            sfu.gemm::<true>(nx, vxx_next, fu, wu, vxx_finite);
+            let (w_finite, wu_finite) = (dense::is_finite(w), dense::is_finite(wu));
             dense::transpose(nx, nx, w, wt);
             dense::transpose(nx, nu, wu, wut);
             let (qxx, scratch) = (ws.qxx.as_mut_slice(), &mut ws.q_t[..nx * nx]);
             dense::transpose(nx, nx, d.lxx.as_slice(), scratch);
-            dense::gemm_nn(nx, nx, nx, wt, fx, scratch, true);
+            sfx.gemm::<true>(nx, wt, fx, scratch, w_finite);
             dense::transpose(nx, nx, scratch, qxx);
             let qxu_t = &mut ws.qxu_t[..nu * nx];
             dense::transpose(nx, nu, d.lxu.as_slice(), qxu_t);
-            dense::gemm_nn(nu, nx, nx, wut, fx, qxu_t, true);
+            sfx.gemm::<true>(nu, wut, fx, qxu_t, wu_finite);
             dense::transpose(nu, nx, qxu_t, ws.qxu.as_mut_slice());
             let quu = ws.quu.as_mut_slice();
             let quu_t = &mut ws.q_t[..nu * nu];
             dense::transpose(nu, nu, d.luu.as_slice(), quu_t);
-            dense::gemm_nn(nu, nx, nu, wut, fu, quu_t, true);
+            sfu.gemm::<true>(nu, wut, fu, quu_t, wu_finite);
             dense::transpose(nu, nu, quu_t, quu);
             for i in 0..nu {
                 quu[i + i * nu] += preg;
@@ -144,10 +164,15 @@ fn backward_pass_impl(
             dense::gemv_t(nx, fu, vx_next, qu);
         }
 
-        match problem.running()[t].bounds.as_ref() {
-            Some(b) if use_box && is_feasible && ws.bounded[t] => box_gains(ws, t, b)?,
-            _ => unconstrained_gains(ws, t)?,
-        }
+        let boxed = match problem.running()[t].bounds.as_ref() {
+            Some(b) if opts.use_box && (is_feasible || opts.when_infeasible) && ws.bounded[t] => {
+                box_gains(ws, t, b, opts.consistent, opts.interior_feedback)?
+            }
+            _ => {
+                unconstrained_gains(ws, t)?;
+                false
+            }
+        };
 
         let vx = ws.vx[t].as_mut_slice();
         let vxx = ws.vxx[t].as_mut_slice();
@@ -158,10 +183,27 @@ fn backward_pass_impl(
             let quuk = ws.quuk[t].as_mut_slice();
             quuk.fill(0.0);
             dense::gemv_n(nu, ws.quu.as_slice(), ws.k[t].as_slice(), quuk);
+            let quuk = ws.quuk[t].as_slice();
             let gain = ws.gain[t].as_slice();
             let qu = ws.qu[t].as_slice();
-            for (j, kj) in gain.chunks_exact(nu).enumerate() {
-                vx[j] -= dense::dot(kj, qu);
+            if boxed && (opts.consistent || opts.interior_feedback) {
+                // Vx = Qx + K^T (Quu k - Qu) - Qxu k: exact for the clamped feed-forward too.
+                let (k, qxu_t) = (ws.k[t].as_slice(), &ws.qxu_t[..nu * nx]);
+                for (j, (kj, qj)) in gain
+                    .chunks_exact(nu)
+                    .zip(qxu_t.chunks_exact(nu))
+                    .enumerate()
+                {
+                    let mut s = 0.0;
+                    for i in 0..nu {
+                        s += kj[i] * (quuk[i] - qu[i]) - qj[i] * k[i];
+                    }
+                    vx[j] += s;
+                }
+            } else {
+                for (j, kj) in gain.chunks_exact(nu).enumerate() {
+                    vx[j] -= dense::dot(kj, qu);
+                }
             }
             dense::gemm_nn_sub(nx, nu, nx, ws.qxu.as_slice(), gain, vxx);
         }
@@ -207,13 +249,16 @@ fn unconstrained_gains(ws: &mut Workspace, t: usize) -> Result<(), BackwardFailu
 }
 
 /// Gains from the projected-Newton box QP on `du` in `[u_lb - u, u_ub - u]`, warm-started at the previous
-/// `k` (Crocoddyl's sign-flipped warm start); clamped rows of `K` and entries of `Qu` are zeroed.
+/// `k` (Crocoddyl's sign-flipped warm start); clamped rows of `K` are zeroed, and the clamped entries of `Qu`
+/// unless `consistent`. Returns true (the knot's gains came from the box QP).
 #[inline(always)]
 fn box_gains(
     ws: &mut Workspace,
     t: usize,
     bounds: &ocp_core::ControlBounds,
-) -> Result<(), BackwardFailure> {
+    consistent: bool,
+    interior: bool,
+) -> Result<bool, BackwardFailure> {
     let (nx, nu) = (ws.nx, ws.nu);
     let (lower, upper, u) = (
         bounds.lower().as_slice(),
@@ -234,10 +279,42 @@ fn box_gains(
             ws.k[t].as_slice(),
         )
         .map_err(|_| BackwardFailure)?;
-    let free = ws.box_qp.free();
+    // The controls with feedback: the QP's free set, or (interior feedback) those of it strictly inside
+    // their bounds, with the inverse of their block of Quu.
+    let (free, hinv): (&[usize], &[f64]) = if interior {
+        ws.fb_idx.clear();
+        for &i in ws.box_qp.free() {
+            if u[i] != lower[i] && u[i] != upper[i] {
+                ws.fb_idx.push(i);
+            }
+        }
+        if ws.fb_idx.len() == ws.box_qp.free().len() {
+            (ws.box_qp.free(), ws.box_qp.hff_inv())
+        } else {
+            let nb = ws.fb_idx.len();
+            let quu = ws.quu.as_slice();
+            let llt = &mut ws.llt[..nb * nb];
+            for (b, &j) in ws.fb_idx.iter().enumerate() {
+                for (a, &i) in ws.fb_idx.iter().enumerate() {
+                    llt[a + b * nb] = quu[i + j * nu];
+                }
+            }
+            if !cholesky::factor(llt, nb) {
+                return Err(BackwardFailure);
+            }
+            let inv = &mut ws.fb_inv[..nb * nb];
+            inv.fill(0.0);
+            for (b, col) in inv.chunks_exact_mut(nb.max(1)).enumerate().take(nb) {
+                col[b] = 1.0;
+                cholesky::solve_in_place(llt, nb, col);
+            }
+            (&ws.fb_idx, &ws.fb_inv[..nb * nb])
+        }
+    } else {
+        (ws.box_qp.free(), ws.box_qp.hff_inv())
+    };
     let nf = free.len();
-    let hinv = ws.box_qp.hff_inv();
-    // K_f = Hff^-1 Qxu_f^T (nf x nx); the clamped rows of K are zero.
+    // K_f = Hff^-1 Qxu_f^T (nf x nx); the other rows of K are zero.
     let gain = ws.gain[t].as_mut_slice();
     if nf == nu {
         dense::gemm_nn(nu, nu, nx, hinv, &ws.qxu_t[..nu * nx], gain, false);
@@ -265,8 +342,10 @@ fn box_gains(
     for (k, &x) in ws.k[t].iter_mut().zip(ws.box_qp.x()) {
         *k = -x;
     }
-    for &c in ws.box_qp.clamped() {
-        ws.qu[t][c] = 0.0;
+    if !(consistent || interior) {
+        for &c in ws.box_qp.clamped() {
+            ws.qu[t][c] = 0.0;
+        }
     }
-    Ok(())
+    Ok(true)
 }

@@ -40,6 +40,7 @@ mod cholesky;
 mod dense;
 mod error;
 mod forward_pass;
+mod kkt;
 mod params;
 mod simd;
 mod solver;
@@ -47,5 +48,5 @@ mod workspace;
 
 pub use box_qp::{BoxQp, BoxQpFailure};
 pub use error::BoxFddpError;
-pub use params::{BoxQpParams, SolverParams, ValidParams, Variant, halvings};
+pub use params::{BoxQpParams, SolverParams, StationarityTest, ValidParams, Variant, halvings};
 pub use solver::BoxFddp;

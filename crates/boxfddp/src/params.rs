@@ -77,6 +77,27 @@ pub fn halvings(n: usize) -> Vec<f64> {
     (0..n).map(|i| 1.0 / 2f64.powi(i as i32)).collect()
 }
 
+/// The stationarity (first-order optimality, KKT) test of the box-constrained problem, checked at every new
+/// iterate before its backward pass: the solve has converged when
+///
+/// - every projected control gradient of the Lagrangian is at most `gradient_tol`:
+///   `max_t |u_t - clamp(u_t - g_t, lb, ub)|_inf <= gradient_tol` with `g_t = l_u + F_u^T lambda_{t+1}` and the
+///   multipliers of the adjoint sweep `lambda_T = l_T,x`, `lambda_t = l_x + F_x^T lambda_{t+1}` (for the
+///   variants without bounds, `|g_t|_inf`); units: cost per control unit;
+/// - and every dynamics gap is at most `gap_tol`: `max_t |f(x_t, u_t) - x_{t+1}|_inf` and `|x0 - x_0|_inf`
+///   (state units).
+///
+/// mim-solvers' SQP stops on the same two quantities. Near a minimum with control Hessians of at least
+/// `mu` (cost per control unit squared), a projected gradient of `eps` leaves at most about `n eps^2 / (2 mu)`
+/// of cost on the table (`n` controls in all).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StationarityTest {
+    /// Largest projected control gradient (cost per control unit).
+    pub gradient_tol: f64,
+    /// Largest dynamics gap (state units).
+    pub gap_tol: f64,
+}
+
 /// Solver parameters with Crocoddyl 3.x defaults for each variant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverParams {
@@ -110,6 +131,28 @@ pub struct SolverParams {
     pub alphas: Vec<f64>,
     /// Box-QP parameters (box variants only).
     pub box_qp: BoxQpParams,
+    /// Also stop at a stationary iterate ([`StationarityTest`]); `None` (Crocoddyl): only `th_stop`.
+    pub stationarity: Option<StationarityTest>,
+    /// Box variants: the value-function gradient and the expected improvement of the step the box QP takes,
+    /// including the feed-forward of clamped controls that are not yet at their bound (`Vx = Qx + K^T (Quu
+    /// k - Qu) - Qxu k` and `d1 = sum Qu^T k` with all of `Qu`). `false` (Crocoddyl): `Vx = Qx - K^T Qu` and
+    /// the clamped entries of `Qu` zeroed, which is the same model once every clamped control sits on its
+    /// bound.
+    pub consistent_clamping: bool,
+    /// Box variants: feedback gains only for the controls strictly inside their bounds (a free control on
+    /// its bound moves inward by its feed-forward alone), and `Vx` as in `consistent_clamping`. `false`
+    /// (Crocoddyl): a free control on its bound has feedback, and whenever the feedback pushes it out the
+    /// rollout clamps it, at any step length: the model's first-order decrease is then wrong and whole line
+    /// searches are rejected.
+    pub interior_feedback: bool,
+    /// Box variants: clamp the guess's controls into their bounds before the first iteration (the guess
+    /// is then infeasible if a control moved). `false` (Crocoddyl): the guess's cost and gaps are those of
+    /// its own controls, while every trial clamps, so a guess outside the bounds is a reference no trial
+    /// can reach and line searches are rejected until the regularisation is large.
+    pub project_guess: bool,
+    /// Box variants: solve the box QP also while the iterate is infeasible (`false`, Crocoddyl: the
+    /// unconstrained gains until a full step makes it feasible; the rollout clamps either way).
+    pub box_qp_when_infeasible: bool,
 }
 
 impl SolverParams {
@@ -131,6 +174,38 @@ impl SolverParams {
             init_reg: None,
             alphas: halvings(10),
             box_qp: BoxQpParams::default(),
+            stationarity: None,
+            consistent_clamping: false,
+            interior_feedback: false,
+            project_guess: false,
+            box_qp_when_infeasible: false,
+        }
+    }
+
+    /// Crocoddyl 3.2.1's `SolverDDP`/`SolverFDDP`/`SolverBoxDDP`/`SolverBoxFDDP` exactly (what the oracle
+    /// tests check), with `max_iter = 1000`.
+    pub fn crocoddyl(variant: Variant) -> Self {
+        Self {
+            variant,
+            max_iter: 1000,
+            th_stop: if variant.is_box() { 5e-5 } else { 1e-9 },
+            th_acceptstep: 0.1,
+            th_acceptnegstep: 2.0,
+            th_grad: 1e-12,
+            th_stepdec: 0.5,
+            th_stepinc: 0.01,
+            reg_incfactor: 10.0,
+            reg_decfactor: 10.0,
+            reg_min: 1e-9,
+            reg_max: 1e9,
+            init_reg: None,
+            alphas: halvings(10),
+            box_qp: BoxQpParams::default(),
+            stationarity: None,
+            consistent_clamping: false,
+            interior_feedback: false,
+            project_guess: false,
+            box_qp_when_infeasible: false,
         }
     }
 
@@ -179,6 +254,10 @@ impl SolverParams {
                 self.box_qp.reg,
                 "must be non-negative and finite",
             ));
+        }
+        if let Some(st) = self.stationarity {
+            positive("stationarity.gradient_tol", st.gradient_tol)?;
+            positive("stationarity.gap_tol", st.gap_tol)?;
         }
         for (name, alphas) in [
             ("alphas", &self.alphas),

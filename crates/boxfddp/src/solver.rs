@@ -4,9 +4,10 @@ use ocp_core::{
     InitialGuess, IterationInfo, Observer, Problem, Solution, Solver, StopReason, Trajectory,
 };
 
-use crate::backward_pass::{backward_pass, calc, calc_diff};
+use crate::backward_pass::{BoxOptions, backward_pass, calc, calc_diff};
 use crate::dense::{self, dot};
 use crate::forward_pass::forward_pass;
+use crate::kkt::projected_gradient;
 use crate::workspace::Workspace;
 use crate::{BoxFddpError, BoxQp, SolverParams, ValidParams, Variant};
 
@@ -91,8 +92,23 @@ impl Solver for BoxFddp {
         ws.k.iter_mut().for_each(|k| k.fill(0.0));
         ws.gain.iter_mut().for_each(|k| k.fill(0.0));
         ws.set_bounds(problem);
+        let mut is_feasible = guess.is_feasible;
+        if self.params.project_guess && self.params.variant.is_box() {
+            for ((u, m), bounded) in ws.us.iter_mut().zip(problem.running()).zip(&ws.bounded) {
+                if let Some(b) = m.bounds.as_ref().filter(|_| *bounded) {
+                    for ((v, &lo), &hi) in u.iter_mut().zip(b.lower().iter()).zip(b.upper().iter())
+                    {
+                        let c = v.max(lo).min(hi);
+                        if c != *v {
+                            *v = c;
+                            is_feasible = false;
+                        }
+                    }
+                }
+            }
+        }
         observer.observe_init(problem);
-        let solution = run(problem, &self.params, &mut ws, guess.is_feasible, observer);
+        let solution = run(problem, &self.params, &mut ws, is_feasible, observer);
         self.ws = Some(ws);
         observer.observe_final(&solution);
         Ok(solution)
@@ -109,12 +125,19 @@ fn run(
 ) -> Solution {
     let variant = p.variant;
     let fddp = variant.is_feasibility_driven();
+    let box_opts = BoxOptions {
+        use_box: variant.is_box(),
+        when_infeasible: p.box_qp_when_infeasible,
+        consistent: p.consistent_clamping,
+        interior_feedback: p.interior_feedback,
+    };
     let mut preg = p.init_reg.unwrap_or(p.reg_min);
     let mut was_feasible = false;
     let mut recalc = true;
     let mut cost = f64::NAN;
     let mut ffeas = f64::NAN;
     let mut stop = f64::NAN;
+    let mut stationarity = f64::NAN;
     let mut imp = Improvement::default();
     let mut iterations = 0;
     let increase = |preg: f64| (preg * p.reg_incfactor).min(p.reg_max);
@@ -143,8 +166,22 @@ fn run(
                     calc(problem, ws);
                 }
                 (cost, ffeas) = calc_diff(problem, ws);
+                if let Some(test) = p.stationarity {
+                    stationarity = projected_gradient(problem, ws, variant.is_box());
+                    if stationarity <= test.gradient_tol && ffeas <= test.gap_tol {
+                        return finish(
+                            ws,
+                            cost,
+                            iterations,
+                            StopReason::Converged,
+                            stop,
+                            preg,
+                            ffeas,
+                        );
+                    }
+                }
             }
-            match backward_pass(problem, ws, preg, is_feasible, variant.is_box()) {
+            match backward_pass(problem, ws, preg, is_feasible, box_opts) {
                 Ok(()) => break,
                 Err(_) => {
                     recalc = false;
@@ -233,6 +270,7 @@ fn run(
             ffeas,
             d1: imp.d1,
             d2: imp.d2,
+            stationarity,
         });
         if was_feasible && stop < p.th_stop {
             return finish(

@@ -5,6 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use ocp_core::{ControlBounds, CostDerivatives, Problem, TerminalDerivatives};
 
 use crate::BoxQp;
+use crate::dense::SparseCols;
 
 /// All buffers of one solve. `T` running knots, `nx` states, `nu` controls.
 #[derive(Debug, Clone)]
@@ -40,6 +41,9 @@ pub(crate) struct Workspace {
     pub fut: DMatrix<f64>,
     pub vxx_fx: DMatrix<f64>,
     pub vxx_fu: DMatrix<f64>,
+    /// The nonzeros of `Fx` and `Fu` at the knot being processed.
+    pub fx_sparse: SparseCols,
+    pub fu_sparse: SparseCols,
     // Gains: u = u_bar - alpha k - K dx.
     pub k: Vec<DVector<f64>>,
     pub gain: Vec<DMatrix<f64>>,
@@ -57,6 +61,13 @@ pub(crate) struct Workspace {
     pub k_free: Vec<f64>,
     /// Whether knot `t` has active control bounds (Crocoddyl's `has_control_limits`), set per solve.
     pub bounded: Vec<bool>,
+    /// Adjoint sweep of the stationarity test: `lambda_t`, `lambda_{t+1}`, the control gradient.
+    pub lambda: DVector<f64>,
+    pub lambda_next: DVector<f64>,
+    pub grad_u: DVector<f64>,
+    /// Interior feedback: the free controls strictly inside their bounds and their block's inverse.
+    pub fb_idx: Vec<usize>,
+    pub fb_inv: Vec<f64>,
     pub box_qp: BoxQp,
 }
 
@@ -91,6 +102,8 @@ impl Workspace {
             fut: DMatrix::zeros(nu, nx),
             vxx_fx: DMatrix::zeros(nx, nx),
             vxx_fu: DMatrix::zeros(nx, nu),
+            fx_sparse: SparseCols::new(nx, nx),
+            fu_sparse: SparseCols::new(nx, nu),
             k: vx(horizon, nu),
             gain: mx(horizon, nu, nx),
             quuk: vx(horizon, nu),
@@ -103,6 +116,11 @@ impl Workspace {
             q_t: vec![0.0; nx.max(nu) * nx.max(nu)],
             k_free: vec![0.0; nu * nx],
             bounded: vec![false; horizon],
+            lambda: DVector::zeros(nx),
+            lambda_next: DVector::zeros(nx),
+            grad_u: DVector::zeros(nu),
+            fb_idx: Vec::with_capacity(nu),
+            fb_inv: vec![0.0; nu * nu],
             box_qp,
         }
     }

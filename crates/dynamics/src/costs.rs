@@ -16,6 +16,8 @@ pub struct QuadraticRunningCost {
     state_goal: DVector<f64>,
     control_weights: DVector<f64>,
     half: bool,
+    /// Some state weight is nonzero (else the state terms, all `0 * e^2`, are skipped).
+    has_state_term: bool,
 }
 
 impl QuadraticRunningCost {
@@ -41,12 +43,14 @@ impl QuadraticRunningCost {
                 why: "must equal the number of state weights",
             });
         }
+        let has_state_term = state_weights.iter().any(|&w| w != 0.0);
         Ok(Self {
             dt,
             state_weights,
             state_goal,
             control_weights,
             half,
+            has_state_term,
         })
     }
 
@@ -86,25 +90,37 @@ impl Cost for QuadraticRunningCost {
 
     fn value(&self, x: &DVector<f64>, u: &DVector<f64>) -> f64 {
         let mut sum = 0.0;
-        for i in 0..x.len() {
-            let e = x[i] - self.state_goal[i];
-            sum += self.state_weights[i] * e * e;
+        if self.has_state_term {
+            for ((&xi, &g), &w) in x
+                .iter()
+                .zip(self.state_goal.iter())
+                .zip(self.state_weights.iter())
+            {
+                let e = xi - g;
+                sum += w * e * e;
+            }
         }
-        for i in 0..u.len() {
-            sum += self.control_weights[i] * u[i] * u[i];
+        for (&ui, &w) in u.iter().zip(self.control_weights.iter()) {
+            sum += w * ui * ui;
         }
         self.dt * (self.factor() * sum)
     }
 
     fn derivatives(&self, x: &DVector<f64>, u: &DVector<f64>, d: &mut CostDerivatives) {
         let g = 2.0 * self.factor() * self.dt;
-        for i in 0..x.len() {
-            d.lx[i] = g * self.state_weights[i] * (x[i] - self.state_goal[i]);
-            d.lxx[(i, i)] = g * self.state_weights[i];
+        if self.has_state_term {
+            let nx = x.len();
+            let lxx = d.lxx.as_mut_slice();
+            for (i, lx) in d.lx.iter_mut().enumerate().take(nx) {
+                *lx = g * self.state_weights[i] * (x[i] - self.state_goal[i]);
+                lxx[i + i * nx] = g * self.state_weights[i];
+            }
         }
-        for i in 0..u.len() {
-            d.lu[i] = g * self.control_weights[i] * u[i];
-            d.luu[(i, i)] = g * self.control_weights[i];
+        let nu = u.len();
+        let luu = d.luu.as_mut_slice();
+        for (i, lu) in d.lu.iter_mut().enumerate().take(nu) {
+            *lu = g * self.control_weights[i] * u[i];
+            luu[i + i * nu] = g * self.control_weights[i];
         }
     }
 }

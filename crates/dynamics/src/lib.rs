@@ -34,6 +34,7 @@ mod error;
 mod maze;
 mod pendulum;
 mod quadrotor;
+mod segment_cylinder;
 
 pub use cartpole::{
     Cartpole, CartpoleParams, CartpoleTask, CartpoleUprightCost, paper_cartpole_problem,

@@ -7,9 +7,13 @@
 //! angles (`R = Rz(psi) Rx(phi) Ry(theta)`, as the dynamics).
 //!
 //! Penalty: `phi = sum over obstacles with signed distance d < margin of (1 - d / margin)^2` (margin 1 m).
-//! Its gradient comes from the contact's normal and witness point: moving the body changes `d` by
-//! `-n . v` where `n` is the contact normal (from the body to the obstacle) and `v` the witness point's
-//! velocity. Costs `w phi^2` use the Gauss-Newton Hessian `2 w grad(phi) grad(phi)^T`.
+//! The distance of a capsule is that of its axis segment to the solid cylinder minus its radius, computed
+//! exactly in the body frame (`segment_cylinder`: a convex one-dimensional minimisation solved by a few
+//! safeguarded Newton steps); values and gradients come from the same computation, so a line search sees
+//! the function whose derivatives built its model. The gradient comes from the normal and witness point:
+//! moving the body changes `d` by `-n . v` where `n` is the contact normal (from the body to the obstacle)
+//! and `v` the witness point's velocity. Costs `w phi^2` use the Gauss-Newton Hessian
+//! `2 w grad(phi) grad(phi)^T`.
 
 use std::sync::Arc;
 
@@ -18,10 +22,11 @@ use ocp_core::{
     ControlBounds, Cost, CostDerivatives, Problem, RunningModel, TerminalCost, TerminalDerivatives,
 };
 use parry3d_f64::math::{Pose, Rotation, Vector};
-use parry3d_f64::query::{self, PointQuery};
+use parry3d_f64::query;
 use parry3d_f64::shape::{Capsule, Cylinder};
 
 use crate::error::{DynamicsError, positive};
+use crate::segment_cylinder;
 use crate::{QuadraticRunningCost, QuadraticTerminalCost, Quadrotor, QuadrotorTask};
 
 /// Static obstacles and the quadrotor's collision body.
@@ -53,6 +58,12 @@ pub struct ObstacleContact {
     pub distance: f64,
     /// `d distance / d (x, y, z, phi, theta, psi)`.
     pub gradient: [f64; 6],
+}
+
+/// Euler-angle rotation `Rz(psi) Rx(phi) Ry(theta)`, row-major (the products of
+/// [`rotation_and_derivatives`] written out).
+fn rotation(phi: f64, theta: f64, psi: f64) -> [[f64; 3]; 3] {
+    rotation_and_derivatives(phi, theta, psi).0
 }
 
 /// Euler-angle rotation `Rz(psi) Rx(phi) Ry(theta)` and its three partial derivatives, row-major.
@@ -182,16 +193,34 @@ impl Maze {
         position: [f64; 3],
         angles: [f64; 3],
         prediction: f64,
+        visit: impl FnMut(ObstacleContact),
+    ) {
+        self.visit::<true>(position, angles, prediction, visit);
+    }
+
+    /// The contacts, with distance gradients when `GRADIENT` (else they are zero).
+    ///
+    /// Each distance is the distance from the capsule's axis segment to the solid cylinder, computed in the
+    /// body frame by [`segment_cylinder::closest`] (exact: end points and the root of the convex distance
+    /// function's derivative, a few Newton steps), minus the capsule's radius; the witness point on the
+    /// cylinder and the unit normal to the axis point give the gradient. Only when the capsule's axis enters
+    /// the body (a penetration deeper than the capsule's radius) does parry's EPA give depth and normal.
+    fn visit<const GRADIENT: bool>(
+        &self,
+        position: [f64; 3],
+        angles: [f64; 3],
+        prediction: f64,
         mut visit: impl FnMut(ObstacleContact),
     ) {
-        let pose = Self::body_pose(position, angles);
-        let identity = Pose::IDENTITY;
-        let (r_mat, dr) = rotation_and_derivatives(angles[0], angles[1], angles[2]);
+        let r_mat = rotation(angles[0], angles[1], angles[2]);
         let center = Vector::from_array(position);
+        let (radius, half_height) = (self.body.radius, self.body.half_height);
         // Radius of a ball around the body's centre that contains the body.
-        let body_bound = (self.body.radius * self.body.radius
-            + self.body.half_height * self.body.half_height)
-            .sqrt();
+        let body_bound = (radius * radius + half_height * half_height).sqrt();
+        // Body frame coordinates of a world vector: R^T w.
+        let to_body = |w: [f64; 3]| -> [f64; 3] {
+            std::array::from_fn(|j| r_mat[0][j] * w[0] + r_mat[1][j] * w[1] + r_mat[2][j] * w[2])
+        };
         for (k, obstacle) in self.obstacles.iter().enumerate() {
             let (a, b, r) = (obstacle.segment.a, obstacle.segment.b, obstacle.radius);
             let ab = b - a;
@@ -203,86 +232,61 @@ impl Maze {
             if (a + ab * t_center - center).length() - body_bound - r > prediction {
                 continue;
             }
-            // Distance from the body to the capsule's axis point s(t) is convex in t: minimise it by golden
-            // section with parry's exact point projection onto the cylinder. This gives witness points and
-            // normal to machine precision (GJK stops at a relative distance gap of sqrt(10 eps), which leaves
-            // the normal, hence the gradient, wrong by ~1e-4).
-            let dist_at = |t: f64| {
-                let s = a + ab * t;
-                let proj = self.body.project_point(&pose, s, true);
-                (
-                    s,
-                    proj.point,
-                    if proj.is_inside {
-                        0.0
-                    } else {
-                        (s - proj.point).length()
-                    },
-                )
-            };
-            // The minimiser lies within the body's bounding radius of the axis point nearest the centre:
-            // L^2 (t - t_c)^2 <= (D + bound)^2 - D^2 with D that point's distance to the centre.
-            let d_center = (a + ab * t_center - center).length();
-            let half_width = if ab.length_squared() > 0.0 {
-                (((d_center + body_bound).powi(2) - d_center * d_center).max(0.0)).sqrt()
-                    / ab.length()
-            } else {
-                0.0
-            };
-            let (mut lo, mut hi) = (
-                (t_center - half_width).max(0.0),
-                (t_center + half_width).min(1.0),
-            );
-            let golden = 0.5 * (5f64.sqrt() - 1.0);
-            let mut x1 = hi - golden * (hi - lo);
-            let mut x2 = lo + golden * (hi - lo);
-            let (mut f1, mut f2) = (dist_at(x1).2, dist_at(x2).2);
-            // 60 golden steps shrink the bracket by 1e-12.5.
-            for _ in 0..60 {
-                if f1 <= f2 {
-                    hi = x2;
-                    x2 = x1;
-                    f2 = f1;
-                    x1 = hi - golden * (hi - lo);
-                    f1 = dist_at(x1).2;
-                } else {
-                    lo = x1;
-                    x1 = x2;
-                    f1 = f2;
-                    x2 = lo + golden * (hi - lo);
-                    f2 = dist_at(x2).2;
+            let (p0, d) = (to_body((a - center).to_array()), to_body(ab.to_array()));
+            if !GRADIENT {
+                let axis_dist = segment_cylinder::distance(p0, d, radius, half_height);
+                if axis_dist > 1e-9 {
+                    if axis_dist - r < prediction {
+                        visit(ObstacleContact {
+                            obstacle: k,
+                            distance: axis_dist - r,
+                            gradient: [0.0; 6],
+                        });
+                    }
+                    continue;
                 }
             }
-            let candidates = [dist_at(0.0), dist_at(1.0), dist_at(0.5 * (lo + hi))];
-            let (s, p1, axis_dist) = candidates
-                .into_iter()
-                .min_by(|u, v| u.2.total_cmp(&v.2))
-                .unwrap_or((a, a, f64::INFINITY));
-            let (distance, n, point1) = if axis_dist > 1e-9 {
-                let d = axis_dist - r;
+            let c = segment_cylinder::closest(p0, d, radius, half_height);
+            // Normal (from the body to the obstacle) and witness point on the body, in the body frame.
+            let (distance, n_body, q) = if c.distance > 1e-9 {
+                let d = c.distance - r;
                 if d >= prediction {
                     continue;
                 }
-                ((d), ((s - p1) / axis_dist).to_array(), p1)
+                let inv = 1.0 / c.distance;
+                let n: [f64; 3] =
+                    std::array::from_fn(|i| (c.on_segment[i] - c.on_cylinder[i]) * inv);
+                (d, n, c.on_cylinder)
             } else {
                 // The capsule's axis enters the body: deep penetration; EPA gives depth and normal.
-                let Ok(Some(c)) =
-                    query::contact(&pose, &self.body, &identity, obstacle, prediction)
+                let pose = Self::body_pose(position, angles);
+                let Ok(Some(contact)) =
+                    query::contact(&pose, &self.body, &Pose::IDENTITY, obstacle, prediction)
                 else {
                     continue;
                 };
-                (c.dist, c.normal1.to_array(), c.point1)
+                let w = (contact.point1 - center).to_array();
+                (
+                    contact.dist,
+                    to_body(contact.normal1.to_array()),
+                    to_body(w),
+                )
             };
-            let w = (point1 - center).to_array();
-            // Witness point in the body frame: q = R^T w.
-            let q: [f64; 3] = std::array::from_fn(|j| (0..3).map(|i| r_mat[i][j] * w[i]).sum());
             let mut gradient = [0.0; 6];
-            for i in 0..3 {
-                gradient[i] = -n[i];
-            }
-            for (ax, dra) in dr.iter().enumerate() {
-                let v: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dra[i][j] * q[j]).sum());
-                gradient[3 + ax] = -(n[0] * v[0] + n[1] * v[1] + n[2] * v[2]);
+            if GRADIENT {
+                let (_, dr) = rotation_and_derivatives(angles[0], angles[1], angles[2]);
+                // World normal n = R n_body; moving the body by a translation changes d by -n; turning it
+                // moves the witness point by (dR/d angle) q.
+                let n: [f64; 3] =
+                    std::array::from_fn(|i| (0..3).map(|j| r_mat[i][j] * n_body[j]).sum());
+                for i in 0..3 {
+                    gradient[i] = -n[i];
+                }
+                for (ax, dra) in dr.iter().enumerate() {
+                    let v: [f64; 3] =
+                        std::array::from_fn(|i| (0..3).map(|j| dra[i][j] * q[j]).sum());
+                    gradient[3 + ax] = -(n[0] * v[0] + n[1] * v[1] + n[2] * v[2]);
+                }
             }
             visit(ObstacleContact {
                 obstacle: k,
@@ -307,39 +311,17 @@ impl Maze {
         self.clearance(position, angles, 0.0) <= 0.0
     }
 
-    /// A lower bound of the body's distance to a capsule: centre-to-axis distance minus both radii.
-    fn lower_bound_distance(&self, center: Vector, obstacle: &Capsule) -> f64 {
-        let body_bound = (self.body.radius * self.body.radius
-            + self.body.half_height * self.body.half_height)
-            .sqrt();
-        let (a, b) = (obstacle.segment.a, obstacle.segment.b);
-        let ab = b - a;
-        let t = if ab.length_squared() > 0.0 {
-            ((center - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (a + ab * t - center).length() - body_bound - obstacle.radius
-    }
-
-    /// The penalty `phi` alone, from parry's contact queries (GJK/EPA; its distances are accurate to about
-    /// 5e-8 relative, far below what the costs resolve). Used where no gradient is needed (line searches).
+    /// The penalty `phi` alone: the same exact distances as [`Maze::penalty`], without the gradients (used
+    /// where no gradient is needed: line searches).
     pub fn penalty_value(&self, x: &[f64]) -> f64 {
-        let pose = Self::body_pose([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
         let m = self.margin;
         let mut phi = 0.0;
-        let center = Vector::from_array([x[0], x[1], x[2]]);
-        for obstacle in &self.obstacles {
-            if self.lower_bound_distance(center, obstacle) > m {
-                continue;
-            }
-            if let Ok(Some(c)) = query::contact(&pose, &self.body, &Pose::IDENTITY, obstacle, m)
-                && c.dist < m
-            {
-                let e = 1.0 - c.dist / m;
+        self.visit::<false>([x[0], x[1], x[2]], [x[3], x[4], x[5]], m, |c| {
+            if c.distance < m {
+                let e = 1.0 - c.distance / m;
                 phi += e * e;
             }
-        }
+        });
         phi
     }
 

@@ -175,7 +175,12 @@ impl Dynamics for Quadrotor {
         let (sphi, cphi) = x[3].sin_cos();
         let (sth, cth) = x[4].sin_cos();
         let (spsi, cpsi) = x[5].sin_cos();
-        let a = Self::thrust_direction(x[3], x[4], x[5]);
+        // Self::thrust_direction from the sines and cosines above (the same expressions).
+        let a = [
+            cpsi * sth + spsi * sphi * cth,
+            spsi * sth - cpsi * sphi * cth,
+            cphi * cth,
+        ];
         let thrust = kf * (u[0] + u[1] + u[2] + u[3]);
         // d a / d (phi, theta, psi), row i = component i.
         let da = [

@@ -25,6 +25,14 @@ pub struct IterationInfo {
     pub d1: f64,
     /// Quadratic term `d2` of the expected improvement.
     pub d2: f64,
+    /// Largest projected control gradient of the Lagrangian at the linearisation point, when the solver
+    /// computes it (boxfddp's stationarity test), else NaN.
+    #[serde(default = "nan")]
+    pub stationarity: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// How often an observer wants to hear about iterations.
