@@ -234,19 +234,85 @@ pub fn run(flags: &Flags) -> Result<()> {
     let eval = memory_of_motion::evaluate(&*family, &model, &starts, &opts, &bar)?;
     bar.0.finish_and_clear();
 
+    // The same guesses of the mixture and the cold start under Crocoddyl 3.2.1's exact parameters: what
+    // the project's solver default changes (iterations, time, final costs from the same guess).
+    eprintln!("the mixture and the cold start again with Crocoddyl 3.2.1's parameters...");
+    let croc_methods = vec![Method::Cold, Method::Moe];
+    let croc = memory_of_motion::evaluate(
+        &*family,
+        &model,
+        &starts,
+        &EvaluationOptions {
+            methods: croc_methods.clone(),
+            record_traces: false,
+            solver: boxfddp::SolverParams::crocoddyl(boxfddp::Variant::BoxFddp),
+            ..opts.clone()
+        },
+        &NoProgress,
+    )?;
+    let mut crocoddyl_mode = serde_json::Map::new();
+    for (jc, m) in croc_methods.iter().enumerate() {
+        let Some(jd) = eval.methods.iter().position(|x| x == m) else {
+            continue;
+        };
+        let mut rel: Vec<f64> = eval
+            .runs_of(jd)
+            .zip(croc.runs_of(jc))
+            .filter(|(d, c)| d.success && c.success)
+            .map(|(d, c)| (d.cost - c.cost) / c.cost)
+            .collect();
+        rel.sort_by(f64::total_cmp);
+        let s = &croc.summaries[jc];
+        let above = rel.iter().filter(|&&v| v > 1e-3).count();
+        let below = rel.iter().filter(|&&v| v < -1e-3).count();
+        eprintln!(
+            "  {:>15} (Crocoddyl's parameters): success {:5.1}%, iterations {:.1} +- {:.1} (median {}), {} at the limit, {:.4} s; the default's final costs from the same guesses: {above} above +0.1 %, {below} below -0.1 %, worst {:+.2e}",
+            m.to_string(),
+            100.0 * s.success_rate,
+            s.iterations_mean,
+            s.iterations_sd,
+            s.iterations_median,
+            s.at_iteration_limit,
+            s.seconds_mean,
+            rel.last().copied().unwrap_or(f64::NAN),
+        );
+        crocoddyl_mode.insert(
+            m.to_string(),
+            json!({
+                "summary": s,
+                "default_cost_relative_to_crocoddyl": {
+                    "above_plus_0.1_percent": above,
+                    "below_minus_0.1_percent": below,
+                    "max": rel.last(),
+                    "min": rel.first(),
+                    "median": rel.get(rel.len() / 2),
+                    "compared": rel.len(),
+                },
+            }),
+        );
+    }
+
     let mut methods = serde_json::Map::new();
     for (m, s) in eval.methods.iter().zip(&eval.summaries) {
         methods.insert(m.to_string(), serde_json::to_value(s)?);
         eprintln!(
-            "  {:>15}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1}, {:.2} solves and {:.1} iterations per start, {:.4} s",
+            "  {:>15}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1} (median {}), {} at the limit, {:.2} solves and {:.1} iterations per start, {:.4} s (prediction {:.4} s); within {}",
             m.to_string(),
             100.0 * s.success_rate,
             100.0 * s.strict_success_rate,
             s.iterations_mean,
             s.iterations_sd,
+            s.iterations_median,
+            s.at_iteration_limit,
             s.solves_mean,
             s.total_iterations_mean,
-            s.seconds_mean
+            s.seconds_mean,
+            s.prediction_seconds_mean,
+            s.success_within_time
+                .iter()
+                .map(|b| format!("{:.0} ms: {:.1} %", 1e3 * b.seconds, 100.0 * b.rate))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
     }
     plot_cost_vs_time(&o.out.join("cost_vs_time.svg"), family.name(), &eval)?;
@@ -266,6 +332,7 @@ pub fn run(flags: &Flags) -> Result<()> {
     )?;
     plot_success(&o.out.join("success.svg"), &eval)?;
     plot_budget(&o.out.join("success_vs_budget.svg"), &eval)?;
+    plot_time_budget(&o.out.join("success_vs_time_budget.svg"), &eval)?;
 
     // Starts that no method solves: their best known cost shows whether the threshold or the guesses fail.
     let names: Vec<String> = eval.methods.iter().map(Method::to_string).collect();
@@ -309,6 +376,8 @@ pub fn run(flags: &Flags) -> Result<()> {
         "seed": o.seed,
         "threads": o.threads,
         "max_iter": opts.max_iter,
+        "solver": format!("{:?}", opts.solver),
+        "load_average": std::fs::read_to_string("/proc/loadavg").ok(),
         "success_rule": format!("{} (strict: {})", eval.success_rule, eval.strict_rule),
         "parameters": {"moe": moe_params, "mlp": mlp_params},
         "training_seconds": training_seconds,
@@ -323,6 +392,7 @@ pub fn run(flags: &Flags) -> Result<()> {
         },
         "best_mode_rule": format!("final cost <= {} x the lowest final cost of any method from that start", opts.best_mode_tolerance),
         "failures": failures_shared,
+        "crocoddyl_parameters": crocoddyl_mode,
         "paper": if o.system == System::Cartpole { serde_json::Value::Null } else { json!({
             "success_rate": {"cold": 0.024, "mlp": 0.172, "knn": 0.264, "moe": 0.998},
             "iterations_mean": {"cold": 36.3, "mlp": 37.6, "knn": 41.3, "moe": 31.1},
@@ -610,6 +680,70 @@ fn plot_budget(path: &Path, eval: &Evaluation) -> Result<()> {
         chart
             .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
             .label(name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 15, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Success within a wall-clock budget (prediction included), per method: the fraction of test starts whose
+/// solve meets the success rule and ends within the budget, as a controller with that much time per
+/// problem would see it; the budgets of the summary (5, 10, 20, 50 ms) are marked.
+fn plot_time_budget(path: &Path, eval: &Evaluation) -> Result<()> {
+    let n = eval.starts.len().max(1) as f64;
+    let max_s = eval
+        .starts
+        .iter()
+        .flat_map(|s| &s.runs)
+        .map(|r| r.seconds)
+        .fold(0.1f64, f64::max);
+    let root = SVGBackend::new(path, (700, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "success within a wall-clock budget (prediction included)",
+            ("sans-serif", 18),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d((1e-3..max_s).log_scale(), 0.0..1.0)?;
+    chart
+        .configure_mesh()
+        .x_desc("budget per problem (s)")
+        .y_desc("fraction of test starts")
+        .draw()?;
+    for &b in &eval.options.time_budgets_s {
+        chart.draw_series(LineSeries::new(
+            vec![(b, 0.0), (b, 1.0)],
+            BLACK.mix(0.3).stroke_width(1),
+        ))?;
+    }
+    for (j, m) in eval.methods.iter().enumerate() {
+        let mut secs: Vec<f64> = eval
+            .runs_of(j)
+            .filter(|r| r.success)
+            .map(|r| r.seconds.max(1e-3))
+            .collect();
+        secs.sort_by(f64::total_cmp);
+        let mut pts = vec![(1e-3, 0.0)];
+        for (c, &t) in secs.iter().enumerate() {
+            pts.push((t, c as f64 / n));
+            pts.push((t, (c + 1) as f64 / n));
+        }
+        pts.push((max_s, secs.len() as f64 / n));
+        let color = COLORS[j % COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
+            .label(m.to_string())
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 15, y)], color.stroke_width(2))
             });

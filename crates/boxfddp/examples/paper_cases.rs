@@ -66,7 +66,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             _ => paper_quadrotor_problem(x0, &QuadrotorTask::default()),
         }
     };
-    let mut params = boxfddp::SolverParams::new(Variant::BoxFddp);
+    // Crocoddyl 3.2.1's parameters: the same iterates as Crocoddyl's, so the time per iteration compares.
+    let mut params = boxfddp::SolverParams::crocoddyl(Variant::BoxFddp);
     params.max_iter = max_iter;
     let mut solver = BoxFddp::new(params.check()?);
     let stdout = std::io::stdout();

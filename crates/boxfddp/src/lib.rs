@@ -16,7 +16,7 @@
 //! workspace allocated at the first solve, so iterations allocate nothing.
 //!
 //! ```
-//! use boxfddp::{BoxFddp, Variant};
+//! use boxfddp::{BoxFddp, SolverParams, Variant};
 //! use dynamics::{CartpoleTask, paper_cartpole_problem};
 //! use ocp_core::{InitialGuess, Recorder, Solver, nalgebra::DVector};
 //!
@@ -24,7 +24,8 @@
 //! let x0 = DVector::from_row_slice(&[-0.5453279550656607, -1.1513413075988739, 1.1894618293309365, 0.5537203787921494]);
 //! let problem = paper_cartpole_problem(x0, &CartpoleTask::default())?;
 //! let guess = InitialGuess::cold(&problem, &DVector::zeros(1))?;
-//! let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+//! // Crocoddyl 3.2.1's BoxFDDP exactly (BoxFddp::with_defaults gives the project's default instead).
+//! let mut solver = BoxFddp::new(SolverParams::crocoddyl(Variant::BoxFddp).check()?);
 //! let mut history = Recorder::default();
 //! let solution = solver.solve(&problem, &guess, &mut history)?;
 //! assert!(solution.converged);

@@ -98,7 +98,8 @@ pub struct StationarityTest {
     pub gap_tol: f64,
 }
 
-/// Solver parameters with Crocoddyl 3.x defaults for each variant.
+/// Solver parameters: Crocoddyl 3.2.1's ([`SolverParams::crocoddyl`]) or the project's default
+/// ([`SolverParams::new`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverParams {
     /// The variant.
@@ -115,7 +116,7 @@ pub struct SolverParams {
     pub th_grad: f64,
     /// Steps above this decrease the regularisation (0.5).
     pub th_stepdec: f64,
-    /// Steps at or below this increase the regularisation (0.01).
+    /// Steps at or below this increase the regularisation (Crocoddyl 0.01; the project's box default 0.5).
     pub th_stepinc: f64,
     /// Regularisation increase factor (10).
     pub reg_incfactor: f64,
@@ -156,29 +157,24 @@ pub struct SolverParams {
 }
 
 impl SolverParams {
-    /// Crocoddyl's defaults for `variant`, with `max_iter = 1000`.
+    /// The project's default for `variant`, `max_iter = 1000`: Crocoddyl 3.2.1's parameters
+    /// ([`SolverParams::crocoddyl`]) and, for the box variants, the remedies of the crawl near active
+    /// control bounds that the warm-start benchmark measured (`docs/warmstart.md`, "Stop when done"):
+    /// feedback only for controls strictly inside their bounds (`interior_feedback`), the guess's controls
+    /// clamped into the bounds (`project_guess`), the box QP also while infeasible
+    /// (`box_qp_when_infeasible`) and more regularisation after every partial step (`th_stepinc = 0.5`).
+    /// Without bounds (DDP, FDDP) it is Crocoddyl's.
     pub fn new(variant: Variant) -> Self {
+        let croc = Self::crocoddyl(variant);
+        if !variant.is_box() {
+            return croc;
+        }
         Self {
-            variant,
-            max_iter: 1000,
-            th_stop: if variant.is_box() { 5e-5 } else { 1e-9 },
-            th_acceptstep: 0.1,
-            th_acceptnegstep: 2.0,
-            th_grad: 1e-12,
-            th_stepdec: 0.5,
-            th_stepinc: 0.01,
-            reg_incfactor: 10.0,
-            reg_decfactor: 10.0,
-            reg_min: 1e-9,
-            reg_max: 1e9,
-            init_reg: None,
-            alphas: halvings(10),
-            box_qp: BoxQpParams::default(),
-            stationarity: None,
-            consistent_clamping: false,
-            interior_feedback: false,
-            project_guess: false,
-            box_qp_when_infeasible: false,
+            th_stepinc: 0.5,
+            interior_feedback: true,
+            project_guess: true,
+            box_qp_when_infeasible: true,
+            ..croc
         }
     }
 
@@ -279,8 +275,8 @@ impl SolverParams {
 pub struct ValidParams(SolverParams);
 
 impl ValidParams {
-    /// Crocoddyl's defaults for `variant` ([`SolverParams::new`]), valid by construction (a test checks each
-    /// variant's against [`SolverParams::check`]).
+    /// The project's defaults for `variant` ([`SolverParams::new`]), valid by construction (a test checks
+    /// each variant's, and Crocoddyl's, against [`SolverParams::check`]).
     pub fn defaults(variant: Variant) -> Self {
         Self(SolverParams::new(variant))
     }
@@ -311,6 +307,7 @@ mod tests {
             Variant::BoxFddp,
         ] {
             assert_eq!(SolverParams::new(v).check(), Ok(ValidParams::defaults(v)));
+            assert!(SolverParams::crocoddyl(v).check().is_ok());
         }
     }
 }

@@ -38,7 +38,8 @@ impl BoxFddp {
         Self { params, ws: None }
     }
 
-    /// A solver of `variant` with Crocoddyl's default parameters (and `max_iter = 1000`).
+    /// A solver of `variant` with the project's default parameters ([`SolverParams::new`], `max_iter =
+    /// 1000`); `BoxFddp::new(SolverParams::crocoddyl(variant).check()?)` is Crocoddyl 3.2.1's solver.
     pub fn with_defaults(variant: Variant) -> Self {
         Self::new(ValidParams::defaults(variant))
     }

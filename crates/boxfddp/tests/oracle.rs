@@ -44,7 +44,7 @@ struct Outcome {
 }
 
 fn solve(problem: &Problem, guess: &InitialGuess, variant: Variant) -> Outcome {
-    let mut solver = BoxFddp::new(SolverParams::new(variant).check().unwrap());
+    let mut solver = BoxFddp::new(SolverParams::crocoddyl(variant).check().unwrap());
     let mut history = Recorder::default();
     let s = solver.solve(problem, guess, &mut history).unwrap();
     Outcome {
@@ -228,7 +228,7 @@ fn solves_are_repeatable_with_a_reused_workspace() {
     let x0 = DVector::from_row_slice(&[0.3, -2.5, 0.2, 1.2]);
     let problem = paper_cartpole_problem(x0, &CartpoleTask::default()).unwrap();
     let guess = InitialGuess::cold(&problem, &DVector::zeros(1)).unwrap();
-    let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+    let mut solver = BoxFddp::new(SolverParams::crocoddyl(Variant::BoxFddp).check().unwrap());
     let a = solver.solve(&problem, &guess, &mut NoObserver).unwrap();
     let b = solver.solve(&problem, &guess, &mut NoObserver).unwrap();
     assert_eq!(a, b);

@@ -226,6 +226,12 @@ fn main() -> Result<()> {
             s.reason,
             log.0.last().map_or(f64::NAN, |i| i.stationarity)
         );
+        if std::env::var_os("TRACE_CSV").is_some() && trace == name {
+            for i in &log.0 {
+                println!("csv,{index},{},{:.12},{:.6e},{:.6e},{},{:.4},{:.3e},{:.12}", i.iter, i.cost, i.stop, i.stationarity, i.accepted, i.step, i.ffeas, s.cost);
+            }
+            continue;
+        }
         if trace == name || trace == "all" {
             for (t, i, u, g, r) in residuals(&problem, &s.trajectory.xs, &s.trajectory.us) {
                 println!("    residual knot {t} control {i}: u {u:.6e} g {g:.4e} r {r:.4e}");

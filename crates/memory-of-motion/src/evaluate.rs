@@ -35,6 +35,18 @@ pub struct EvaluationOptions {
     pub best_mode_tolerance: f64,
     /// Keep each solve's cost-against-time trace (default true; needed for cost-against-time plots).
     pub record_traces: bool,
+    /// Wall-clock budgets (seconds, prediction included) of the success-within-time profile (default 5,
+    /// 10, 20 and 50 ms).
+    pub time_budgets_s: Vec<f64>,
+    /// The BoxFDDP settings every solve uses (default: the project's, `SolverParams::new(BoxFddp)`);
+    /// `max_iter` is replaced by [`EvaluationOptions::max_iter`].
+    #[serde(serialize_with = "solver_settings")]
+    pub solver: SolverParams,
+}
+
+/// The solver settings in a report: their debug form.
+fn solver_settings<S: serde::Serializer>(p: &SolverParams, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&format!("{p:?}"))
 }
 
 impl Default for EvaluationOptions {
@@ -46,6 +58,8 @@ impl Default for EvaluationOptions {
             budgets: vec![10, 20, 30, 50, 100, 200, 500, 1000],
             best_mode_tolerance: 1.01,
             record_traces: true,
+            time_budgets_s: vec![0.005, 0.01, 0.02, 0.05],
+            solver: SolverParams::new(Variant::BoxFddp),
         }
     }
 }
@@ -73,6 +87,21 @@ impl EvaluationOptions {
         }
         if !(self.best_mode_tolerance.is_finite() && self.best_mode_tolerance >= 1.0) {
             return bad("best_mode_tolerance", "must be finite and >= 1");
+        }
+        if self
+            .time_budgets_s
+            .iter()
+            .any(|b| !(b.is_finite() && *b > 0.0))
+        {
+            return bad("time_budgets_s", "budgets must be positive and finite");
+        }
+        if !self.solver.variant.is_box() {
+            return bad("solver", "the evaluation solves with bounds: a box variant is needed");
+        }
+        let mut sp = self.solver.clone();
+        sp.max_iter = self.max_iter;
+        if let Err(e) = sp.check() {
+            return bad("solver", &e.to_string());
         }
         Ok(ValidEvaluationOptions(self.clone()))
     }
@@ -102,9 +131,11 @@ pub struct RunRecord {
     pub iterations: usize,
     /// Final cost.
     pub cost: f64,
-    /// Wall-clock seconds (for best-of-k: the sum over the tried experts, the time one core needs; for
-    /// cost-ranked: with the ranking).
+    /// Wall-clock seconds, the guesses' prediction included (for best-of-k: the sum over the tried
+    /// experts, the time one core needs; for cost-ranked: with the ranking).
     pub seconds: f64,
+    /// Of which the prediction of the guesses (and the ranking of cost-ranked).
+    pub prediction_seconds: f64,
     /// Cost of the guess itself.
     pub initial_cost: f64,
     /// Solves made (more than one for best-of-k, a hesitating gate, a fallback).
@@ -114,6 +145,8 @@ pub struct RunRecord {
     /// `(seconds since the solve began, cost)` after every iteration (empty unless recorded).
     #[serde(skip)]
     pub trace: Vec<(f64, f64)>,
+    /// The (kept) solve stopped at the iteration limit.
+    pub at_limit: bool,
 }
 
 /// All methods from one start.
@@ -123,6 +156,15 @@ pub struct StartRecord {
     pub x0: Vec<f64>,
     /// One run per method, in [`Evaluation::methods`] order.
     pub runs: Vec<RunRecord>,
+}
+
+/// Success within a wall-clock budget.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TimeBudgetRate {
+    /// The budget (seconds, prediction included).
+    pub seconds: f64,
+    /// Fraction of the starts solved (success rule) within it.
+    pub rate: f64,
 }
 
 /// Success within an iteration budget.
@@ -171,6 +213,12 @@ pub struct MethodSummary {
     pub best_mode_rate: f64,
     /// Success within each budget.
     pub success_within_budget: Vec<BudgetRate>,
+    /// Success within each wall-clock budget (prediction included).
+    pub success_within_time: Vec<TimeBudgetRate>,
+    /// Solves that stopped at the iteration limit.
+    pub at_iteration_limit: usize,
+    /// Mean seconds of the guesses' prediction (all starts).
+    pub prediction_seconds_mean: f64,
 }
 
 /// What [`evaluate`] found.
@@ -312,6 +360,8 @@ fn solve_from(
         solves: 1,
         total_iterations: s.iterations,
         trace: obs.trace,
+        prediction_seconds: 0.0,
+        at_limit: s.reason == ocp_core::StopReason::MaxIterations,
     };
     Ok((record, s))
 }
@@ -332,13 +382,9 @@ pub fn run_method(
 ) -> Result<(RunRecord, Solution), MomError> {
     let t = Instant::now();
     let guesses = method_guesses(model, method, problem, x0)?;
-    let ranking = if method == Method::MoeCostRanked {
-        t.elapsed().as_secs_f64()
-    } else {
-        0.0
-    };
+    let prediction = t.elapsed().as_secs_f64();
     let mut best: Option<(RunRecord, Solution)> = None;
-    let mut total = ranking;
+    let mut total = prediction;
     let (mut solves, mut iterations) = (0, 0);
     for g in guesses {
         let (r, s) = solve_from(solver, family, problem, g, record_trace)?;
@@ -356,6 +402,7 @@ pub fn run_method(
     }
     let (mut best, solution) = best.ok_or(MomError::NoGuess { method })?;
     best.seconds = total;
+    best.prediction_seconds = prediction;
     best.solves = solves;
     best.total_iterations = iterations;
     Ok((best, solution))
@@ -372,7 +419,7 @@ fn pool_and_solver(
             threads: opts.threads,
             message: e.to_string(),
         })?;
-    let mut sp = SolverParams::new(Variant::BoxFddp);
+    let mut sp = opts.solver.clone();
     sp.max_iter = opts.max_iter;
     Ok((pool, sp.check()?))
 }
@@ -564,6 +611,16 @@ pub fn summarise(
                     / n,
             })
             .collect(),
+        success_within_time: opts
+            .time_budgets_s
+            .iter()
+            .map(|&b| TimeBudgetRate {
+                seconds: b,
+                rate: runs.iter().filter(|r| r.success && r.seconds <= b).count() as f64 / n,
+            })
+            .collect(),
+        at_iteration_limit: runs.iter().filter(|r| r.at_limit).count(),
+        prediction_seconds_mean: runs.iter().map(|r| r.prediction_seconds).sum::<f64>() / n,
     }
 }
 
@@ -674,6 +731,8 @@ mod tests {
             solves: 1,
             total_iterations: iterations,
             trace: Vec::new(),
+            prediction_seconds: 0.0,
+            at_limit: iterations >= 1000,
         }
     }
 
