@@ -7,7 +7,7 @@ use crate::workspace::{Workspace, inf_norm};
 use crate::{cholesky, dense};
 
 /// What the backward pass does at knots with control bounds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct BoxOptions {
     /// Box variant (bounds honoured at all).
     pub use_box: bool,
@@ -15,8 +15,8 @@ pub(crate) struct BoxOptions {
     pub when_infeasible: bool,
     /// `Vx` and `Qu` of the step the box QP takes (see `SolverParams::consistent_clamping`).
     pub consistent: bool,
-    /// Feedback only for controls strictly inside their bounds (see `SolverParams::interior_feedback`).
-    pub interior_feedback: bool,
+    /// Feedback only for controls away from their bounds (see `SolverParams::interior_feedback`).
+    pub interior_feedback: Option<f64>,
 }
 
 /// The backward pass failed: `Quu` (or the free block) not positive definite, or non-finite values.
@@ -120,7 +120,9 @@ fn backward_pass_impl(
     }
     for t in (0..horizon).rev() {
         {
-            let (vx_next, vxx_next) = (ws.vx[t + 1].as_slice(), ws.vxx[t + 1].as_slice());
+            let (vxx_lo, vxx_hi) = ws.vxx.split_at_mut(t + 1);
+            let (vx_next, vxx_next) = (ws.vx[t + 1].as_slice(), vxx_hi[0].as_slice());
+            let vxx_t = vxx_lo[t].as_mut_slice();
             let (fx, fu, d) = (ws.fx[t].as_slice(), ws.fu[t].as_slice(), &ws.cost_derivs[t]);
             // W = Vxx' Fx and Wu = Vxx' Fu, then Qxx = Lxx + Fx^T W, Qxu = Lxu + Fx^T Wu, Quu = Luu + Fu^T Wu.
             // The last three are computed transposed, as Lxx^T + W^T Fx etc., so that the sparse Jacobians
@@ -140,14 +142,12 @@ fn backward_pass_impl(
             let (w_finite, wu_finite) = (dense::is_finite(w), dense::is_finite(wu));
             dense::transpose(nx, nx, w, wt);
             dense::transpose(nx, nu, wu, wut);
-            let (qxx, scratch) = (ws.qxx.as_mut_slice(), &mut ws.q_t[..nx * nx]);
-            dense::transpose(nx, nx, d.lxx.as_slice(), scratch);
-            sfx.gemm::<true>(nx, wt, fx, scratch, w_finite);
-            dense::transpose(nx, nx, scratch, qxx);
+            // Qxx^T (kept transposed in Vxx[t], which Vxx is built from: see below).
+            dense::transpose(nx, nx, d.lxx.as_slice(), vxx_t);
+            sfx.gemm::<true>(nx, wt, fx, vxx_t, w_finite);
             let qxu_t = &mut ws.qxu_t[..nu * nx];
             dense::transpose(nx, nu, d.lxu.as_slice(), qxu_t);
             sfx.gemm::<true>(nu, wut, fx, qxu_t, wu_finite);
-            dense::transpose(nu, nx, qxu_t, ws.qxu.as_mut_slice());
             let quu = ws.quu.as_mut_slice();
             let quu_t = &mut ws.q_t[..nu * nu];
             dense::transpose(nu, nu, d.luu.as_slice(), quu_t);
@@ -177,16 +177,17 @@ fn backward_pass_impl(
         let vx = ws.vx[t].as_mut_slice();
         let vxx = ws.vxx[t].as_mut_slice();
         vx.copy_from_slice(ws.qx.as_slice());
-        vxx.copy_from_slice(ws.qxx.as_slice());
+        // Vxx[t] holds Qxx^T: Vxx = sym(Qxx - Qxu K) is computed as sym(Qxx^T - K^T Qxu^T), whose entry
+        // (i, j) is entry (j, i) of the direct form bit for bit, so the symmetrised result is the same.
         if nu > 0 {
-            // Quu k, Vx -= K^T Qu, Vxx -= Qxu K.
+            // Quu k, Vx -= K^T Qu, Vxx^T -= K^T Qxu^T.
             let quuk = ws.quuk[t].as_mut_slice();
             quuk.fill(0.0);
             dense::gemv_n(nu, ws.quu.as_slice(), ws.k[t].as_slice(), quuk);
             let quuk = ws.quuk[t].as_slice();
             let gain = ws.gain[t].as_slice();
             let qu = ws.qu[t].as_slice();
-            if boxed && (opts.consistent || opts.interior_feedback) {
+            if boxed && (opts.consistent || opts.interior_feedback.is_some()) {
                 // Vx = Qx + K^T (Quu k - Qu) - Qxu k: exact for the clamped feed-forward too.
                 let (k, qxu_t) = (ws.k[t].as_slice(), &ws.qxu_t[..nu * nx]);
                 for (j, (kj, qj)) in gain
@@ -205,7 +206,9 @@ fn backward_pass_impl(
                     vx[j] -= dense::dot(kj, qu);
                 }
             }
-            dense::gemm_nn_sub(nx, nu, nx, ws.qxu.as_slice(), gain, vxx);
+            let kt = ws.gain_t.as_mut_slice();
+            dense::transpose(nu, nx, gain, kt);
+            dense::gemm_nn_sub(nx, nu, nx, kt, &ws.qxu_t[..nu * nx], vxx);
         }
         for j in 0..nx {
             for i in (j + 1)..nx {
@@ -242,9 +245,7 @@ fn unconstrained_gains(ws: &mut Workspace, t: usize) -> Result<(), BackwardFailu
     // Column j of K is Quu^-1 times row j of Qxu (column j of Qxu^T).
     let gain = ws.gain[t].as_mut_slice();
     gain.copy_from_slice(&ws.qxu_t[..nu * nx]);
-    for col in gain.chunks_exact_mut(nu) {
-        cholesky::solve_in_place(&ws.llt, nu, col);
-    }
+    cholesky::solve_many_in_place(&ws.llt, nu, gain, nx);
     Ok(())
 }
 
@@ -257,7 +258,7 @@ fn box_gains(
     t: usize,
     bounds: &ocp_core::ControlBounds,
     consistent: bool,
-    interior: bool,
+    interior: Option<f64>,
 ) -> Result<bool, BackwardFailure> {
     let (nx, nu) = (ws.nx, ws.nu);
     let (lower, upper, u) = (
@@ -279,12 +280,13 @@ fn box_gains(
             ws.k[t].as_slice(),
         )
         .map_err(|_| BackwardFailure)?;
-    // The controls with feedback: the QP's free set, or (interior feedback) those of it strictly inside
-    // their bounds, with the inverse of their block of Quu.
-    let (free, hinv): (&[usize], &[f64]) = if interior {
+    // The controls with feedback: the QP's free set, or (interior feedback) those of it farther than
+    // `tol (1 + |bound|)` from both bounds, with the inverse of their block of Quu.
+    let (free, hinv): (&[usize], &[f64]) = if let Some(tol) = interior {
         ws.fb_idx.clear();
         for &i in ws.box_qp.free() {
-            if u[i] != lower[i] && u[i] != upper[i] {
+            let near = |b: f64| (u[i] - b).abs() <= tol * (1.0 + b.abs());
+            if !near(lower[i]) && !near(upper[i]) {
                 ws.fb_idx.push(i);
             }
         }
@@ -342,7 +344,7 @@ fn box_gains(
     for (k, &x) in ws.k[t].iter_mut().zip(ws.box_qp.x()) {
         *k = -x;
     }
-    if !(consistent || interior) {
+    if !(consistent || interior.is_some()) {
         for &c in ws.box_qp.clamped() {
             ws.qu[t][c] = 0.0;
         }

@@ -254,10 +254,13 @@ impl BoxQp {
         self.free.extend_from_slice(&free[..nf]);
         self.clamped.clear();
         self.clamped.extend_from_slice(&clamped[..nc]);
-        for b in 0..nf {
-            let mut col = [0.0f64; N];
+        // H_ff^-1: the nf solves with the unit vectors, interleaved (independent division chains overlap).
+        let mut cols = [[0.0f64; N]; N];
+        for (b, col) in cols.iter_mut().enumerate().take(nf) {
             col[b] = 1.0;
-            solve_fixed(&l, nf, &mut col);
+        }
+        solve_many_fixed(&l, nf, &mut cols, nf);
+        for (b, col) in cols.iter().enumerate().take(nf) {
             self.hff_inv[b * nf..(b + 1) * nf].copy_from_slice(&col[..nf]);
         }
         Ok(())
@@ -434,6 +437,35 @@ fn solve_fixed<const N: usize>(l: &[[f64; N]; N], n: usize, b: &mut [f64; N]) {
             s -= l[i][k] * b[k];
         }
         b[i] = s / l[i][i];
+    }
+}
+
+/// [`solve_fixed`] for the first `m` columns of `cols`, row by row across the columns: every entry gets
+/// the same operations in the same order as a solve of its column alone.
+#[inline(always)]
+fn solve_many_fixed<const N: usize>(
+    l: &[[f64; N]; N],
+    n: usize,
+    cols: &mut [[f64; N]; N],
+    m: usize,
+) {
+    for i in 0..n {
+        for b in cols.iter_mut().take(m) {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= l[k][i] * b[k];
+            }
+            b[i] = s / l[i][i];
+        }
+    }
+    for i in (0..n).rev() {
+        for b in cols.iter_mut().take(m) {
+            let mut s = b[i];
+            for k in (i + 1)..n {
+                s -= l[i][k] * b[k];
+            }
+            b[i] = s / l[i][i];
+        }
     }
 }
 

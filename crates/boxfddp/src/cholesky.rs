@@ -46,6 +46,36 @@ pub(crate) fn solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
+/// [`solve_in_place`] for the `m` columns of the column-major `n x m` matrix `b`, row by row across the
+/// columns (independent division chains overlap); every column gets the operations of its own solve.
+#[inline(always)]
+pub(crate) fn solve_many_in_place(l: &[f64], n: usize, b: &mut [f64], m: usize) {
+    if n == 0 {
+        return;
+    }
+    let b = &mut b[..n * m];
+    for i in 0..n {
+        let d = l[i + i * n];
+        for col in b.chunks_exact_mut(n) {
+            let mut s = col[i];
+            for k in 0..i {
+                s -= l[i + k * n] * col[k];
+            }
+            col[i] = s / d;
+        }
+    }
+    for i in (0..n).rev() {
+        let d = l[i + i * n];
+        for col in b.chunks_exact_mut(n) {
+            let mut s = col[i];
+            for k in (i + 1)..n {
+                s -= l[k + i * n] * col[k];
+            }
+            col[i] = s / d;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,6 +88,20 @@ mod tests {
         let mut b = [2.0, 1.0];
         solve_in_place(&a, 2, &mut b);
         assert!((b[0] - 0.5).abs() < 1e-15 && b[1].abs() < 1e-15);
+    }
+
+    #[test]
+    fn many_right_hand_sides_equal_one_at_a_time() {
+        let mut a = [4.0, 2.0, 0.5, 2.0, 3.0, 0.1, 0.5, 0.1, 2.0];
+        assert!(factor(&mut a, 3));
+        let rhs = [1.0, -2.0, 0.3, 0.7, 0.0, -1.1];
+        let mut many = rhs;
+        solve_many_in_place(&a, 3, &mut many, 2);
+        for (c, col) in rhs.chunks(3).enumerate() {
+            let mut one = [col[0], col[1], col[2]];
+            solve_in_place(&a, 3, &mut one);
+            assert_eq!(one, many[3 * c..3 * c + 3]);
+        }
     }
 
     #[test]

@@ -140,12 +140,14 @@ pub struct SolverParams {
     /// the clamped entries of `Qu` zeroed, which is the same model once every clamped control sits on its
     /// bound.
     pub consistent_clamping: bool,
-    /// Box variants: feedback gains only for the controls strictly inside their bounds (a free control on
-    /// its bound moves inward by its feed-forward alone), and `Vx` as in `consistent_clamping`. `false`
+    /// Box variants: feedback gains only for the controls farther than `tol * (1 + |bound|)` from both
+    /// their bounds (`Some(tol)`; a free control on or next to a bound moves by its feed-forward alone, the
+    /// others' feedback is re-optimised without it), and `Vx` as in `consistent_clamping`. `None`
     /// (Crocoddyl): a free control on its bound has feedback, and whenever the feedback pushes it out the
     /// rollout clamps it, at any step length: the model's first-order decrease is then wrong and whole line
-    /// searches are rejected.
-    pub interior_feedback: bool,
+    /// searches are rejected (the crawl of `docs/warmstart.md`); a control a hair inside its bound (as a
+    /// step to an upper bound may leave it) is clamped from tiny steps on.
+    pub interior_feedback: Option<f64>,
     /// Box variants: clamp the guess's controls into their bounds before the first iteration (the guess
     /// is then infeasible if a control moved). `false` (Crocoddyl): the guess's cost and gaps are those of
     /// its own controls, while every trial clamps, so a guess outside the bounds is a reference no trial
@@ -160,7 +162,7 @@ impl SolverParams {
     /// The project's default for `variant`, `max_iter = 1000`: Crocoddyl 3.2.1's parameters
     /// ([`SolverParams::crocoddyl`]) and, for the box variants, the remedies of the crawl near active
     /// control bounds that the warm-start benchmark measured (`docs/warmstart.md`, "Stop when done"):
-    /// feedback only for controls strictly inside their bounds (`interior_feedback`), the guess's controls
+    /// feedback only for controls away from their bounds (`interior_feedback`, 1e-3), the guess's controls
     /// clamped into the bounds (`project_guess`), the box QP also while infeasible
     /// (`box_qp_when_infeasible`) and more regularisation after every partial step (`th_stepinc = 0.5`).
     /// Without bounds (DDP, FDDP) it is Crocoddyl's.
@@ -171,7 +173,7 @@ impl SolverParams {
         }
         Self {
             th_stepinc: 0.5,
-            interior_feedback: true,
+            interior_feedback: Some(1e-3),
             project_guess: true,
             box_qp_when_infeasible: true,
             ..croc
@@ -199,7 +201,7 @@ impl SolverParams {
             box_qp: BoxQpParams::default(),
             stationarity: None,
             consistent_clamping: false,
-            interior_feedback: false,
+            interior_feedback: None,
             project_guess: false,
             box_qp_when_infeasible: false,
         }
@@ -248,6 +250,15 @@ impl SolverParams {
             return Err(bad(
                 "box_qp.reg",
                 self.box_qp.reg,
+                "must be non-negative and finite",
+            ));
+        }
+        if let Some(tol) = self.interior_feedback
+            && !(tol >= 0.0 && tol.is_finite())
+        {
+            return Err(bad(
+                "interior_feedback",
+                tol,
                 "must be non-negative and finite",
             ));
         }

@@ -34,8 +34,6 @@ pub(crate) struct Workspace {
     // Q function (Qu kept per knot for the expected improvement).
     pub qx: DVector<f64>,
     pub qu: Vec<DVector<f64>>,
-    pub qxx: DMatrix<f64>,
-    pub qxu: DMatrix<f64>,
     pub quu: DMatrix<f64>,
     pub fxt: DMatrix<f64>,
     pub fut: DMatrix<f64>,
@@ -48,6 +46,8 @@ pub(crate) struct Workspace {
     pub k: Vec<DVector<f64>>,
     pub gain: Vec<DMatrix<f64>>,
     pub quuk: Vec<DVector<f64>>,
+    /// `K^T` of the knot being processed.
+    pub gain_t: DMatrix<f64>,
     // Scratch.
     pub llt: Vec<f64>,
     pub du_lb: DVector<f64>,
@@ -95,8 +95,6 @@ impl Workspace {
             vxx: mx(horizon + 1, nx, nx),
             qx: DVector::zeros(nx),
             qu: vx(horizon, nu),
-            qxx: DMatrix::zeros(nx, nx),
-            qxu: DMatrix::zeros(nx, nu),
             quu: DMatrix::zeros(nu, nu),
             fxt: DMatrix::zeros(nx, nx),
             fut: DMatrix::zeros(nu, nx),
@@ -107,6 +105,7 @@ impl Workspace {
             k: vx(horizon, nu),
             gain: mx(horizon, nu, nx),
             quuk: vx(horizon, nu),
+            gain_t: DMatrix::zeros(nx, nu),
             llt: vec![0.0; nu * nu],
             du_lb: DVector::zeros(nu),
             du_ub: DVector::zeros(nu),

@@ -84,10 +84,6 @@ fn main() -> Result<()> {
     let (xs, us) = model.predict(method, x0)?;
     println!("guess cost {:.6}", problem.cost(&xs, &us)?);
     let guess = InitialGuess::from_states_controls(&problem, xs, us, false)?;
-    let kkt = Some(StationarityTest {
-        gradient_tol: 1e-4,
-        gap_tol: 1e-9,
-    });
     // Stationarity computed for the trace only (a tolerance no iterate meets).
     let watch = Some(StationarityTest {
         gradient_tol: f64::MIN_POSITIVE,
@@ -114,82 +110,31 @@ fn main() -> Result<()> {
             },
         ),
         (
-            "qp-infeasible",
+            "qp-when-infeasible",
             SolverParams {
                 box_qp_when_infeasible: true,
                 ..base.clone()
             },
         ),
         (
-            "both",
-            SolverParams {
-                consistent_clamping: true,
-                box_qp_when_infeasible: true,
-                ..base.clone()
-            },
-        ),
-        (
-            "project",
+            "project-guess",
             SolverParams {
                 project_guess: true,
                 ..base.clone()
             },
         ),
         (
-            "project+consistent",
+            "interior-exact",
             SolverParams {
-                project_guess: true,
-                consistent_clamping: true,
+                interior_feedback: Some(0.0),
                 ..base.clone()
             },
         ),
         (
-            "all3",
+            "default",
             SolverParams {
-                project_guess: true,
-                consistent_clamping: true,
-                box_qp_when_infeasible: true,
-                ..base.clone()
-            },
-        ),
-        (
-            "interior",
-            SolverParams {
-                interior_feedback: true,
-                ..base.clone()
-            },
-        ),
-        (
-            "interior+project",
-            SolverParams {
-                interior_feedback: true,
-                project_guess: true,
-                ..base.clone()
-            },
-        ),
-        (
-            "interior+all",
-            SolverParams {
-                interior_feedback: true,
-                project_guess: true,
-                box_qp_when_infeasible: true,
-                ..base.clone()
-            },
-        ),
-        (
-            "both+kkt",
-            SolverParams {
-                consistent_clamping: true,
-                box_qp_when_infeasible: true,
-                stationarity: kkt,
-                ..base.clone()
-            },
-        ),
-        (
-            "crocoddyl+kkt",
-            SolverParams {
-                stationarity: kkt,
-                ..base.clone()
+                stationarity: watch,
+                ..SolverParams::new(Variant::BoxFddp)
             },
         ),
     ];
@@ -228,7 +173,10 @@ fn main() -> Result<()> {
         );
         if std::env::var_os("TRACE_CSV").is_some() && trace == name {
             for i in &log.0 {
-                println!("csv,{index},{},{:.12},{:.6e},{:.6e},{},{:.4},{:.3e},{:.12}", i.iter, i.cost, i.stop, i.stationarity, i.accepted, i.step, i.ffeas, s.cost);
+                println!(
+                    "csv,{index},{},{:.12},{:.6e},{:.6e},{},{:.4},{:.3e},{:.12}",
+                    i.iter, i.cost, i.stop, i.stationarity, i.accepted, i.step, i.ffeas, s.cost
+                );
             }
             continue;
         }

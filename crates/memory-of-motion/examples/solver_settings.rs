@@ -13,81 +13,72 @@
 use anyhow::{Result, bail};
 use boxfddp::{SolverParams, StationarityTest, Variant};
 use memory_of_motion::families::QuadrotorMazeFamily;
-use memory_of_motion::{EvaluationOptions, Method, NoProgress, WarmStartModel, evaluate, test_starts};
+use memory_of_motion::{
+    EvaluationOptions, Method, NoProgress, WarmStartModel, evaluate, test_starts,
+};
 
+/// The settings compared: Crocoddyl's, each remedy of the crawl alone and together, the project's default,
+/// and the default with the stationarity test at three tolerances or Crocoddyl's regularisation schedule.
 fn settings() -> Vec<(&'static str, SolverParams)> {
     let croc = SolverParams::crocoddyl(Variant::BoxFddp);
-    let interior = SolverParams {
-        interior_feedback: true,
-        ..croc.clone()
-    };
-    let all = SolverParams {
-        interior_feedback: true,
-        project_guess: true,
-        box_qp_when_infeasible: true,
-        ..croc.clone()
-    };
-    let kkt = |p: &SolverParams, g: f64| SolverParams {
+    let default = SolverParams::new(Variant::BoxFddp);
+    let kkt = |g: f64| SolverParams {
         stationarity: Some(StationarityTest {
             gradient_tol: g,
             gap_tol: 1e-9,
         }),
-        ..p.clone()
+        ..default.clone()
     };
     vec![
         ("crocoddyl", croc.clone()),
-        ("interior", interior.clone()),
         (
-            "interior+project",
+            "project-guess",
             SolverParams {
                 project_guess: true,
-                ..interior.clone()
-            },
-        ),
-        ("all", all.clone()),
-        ("all+kkt0.05", kkt(&all, 0.05)),
-        ("all+kkt0.1", kkt(&all, 0.1)),
-        ("all+kkt0.2", kkt(&all, 0.2)),
-        ("all+kkt0.5", kkt(&all, 0.5)),
-        (
-            "all+inc0.3",
-            SolverParams {
-                th_stepinc: 0.3,
-                ..all.clone()
+                ..croc.clone()
             },
         ),
         (
-            "all+inc0.5",
+            "qp-when-infeasible",
             SolverParams {
-                th_stepinc: 0.5,
-                ..all.clone()
+                box_qp_when_infeasible: true,
+                ..croc.clone()
             },
         ),
         (
-            "all+inc0.3+kkt0.05",
+            "interior-exact",
             SolverParams {
-                th_stepinc: 0.3,
-                ..kkt(&all, 0.05)
+                interior_feedback: Some(0.0),
+                ..croc.clone()
             },
         ),
         (
-            "all+inc0.3f3",
+            "interior-1e-3",
             SolverParams {
-                th_stepinc: 0.3,
-                reg_incfactor: 3.0,
-                reg_decfactor: 3.0,
-                ..all.clone()
+                interior_feedback: Some(1e-3),
+                ..croc.clone()
             },
         ),
         (
-            "all+inc0.3dec0.3",
+            "all-three",
             SolverParams {
-                th_stepinc: 0.3,
-                th_stepdec: 0.3,
-                ..all.clone()
+                interior_feedback: Some(1e-3),
+                project_guess: true,
+                box_qp_when_infeasible: true,
+                ..croc.clone()
             },
         ),
-        ("default", SolverParams::new(Variant::BoxFddp)),
+        (
+            "default-interior-exact",
+            SolverParams {
+                interior_feedback: Some(0.0),
+                ..default.clone()
+            },
+        ),
+        ("default", default.clone()),
+        ("default+kkt0.02", kkt(0.02)),
+        ("default+kkt0.05", kkt(0.05)),
+        ("default+kkt0.1", kkt(0.1)),
     ]
 }
 

@@ -96,7 +96,10 @@ impl EvaluationOptions {
             return bad("time_budgets_s", "budgets must be positive and finite");
         }
         if !self.solver.variant.is_box() {
-            return bad("solver", "the evaluation solves with bounds: a box variant is needed");
+            return bad(
+                "solver",
+                "the evaluation solves with bounds: a box variant is needed",
+            );
         }
         let mut sp = self.solver.clone();
         sp.max_iter = self.max_iter;

@@ -73,9 +73,9 @@ pub use cluster::{
 pub use dataset::{Dataset, npy_bytes};
 pub use error::MomError;
 pub use evaluate::{
-    BudgetRate, Evaluation, EvaluationOptions, MethodSummary, RunRecord, StartRecord, TimeBudgetRate,
-    ThresholdScore, ValidEvaluationOptions, evaluate, gate_threshold_sweep, mean_sd, median,
-    method_guesses, run_method, summarise, summarise_records, test_starts,
+    BudgetRate, Evaluation, EvaluationOptions, MethodSummary, RunRecord, StartRecord,
+    ThresholdScore, TimeBudgetRate, ValidEvaluationOptions, evaluate, gate_threshold_sweep,
+    mean_sd, median, method_guesses, run_method, summarise, summarise_records, test_starts,
 };
 pub use family::{Family, Features, ProblemFamily};
 pub use generate::{
