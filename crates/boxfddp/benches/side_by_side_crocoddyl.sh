@@ -34,6 +34,12 @@ python3 "$HARNESS/make_cases.py" "$DATA/paper_quadrotor.json" "$OUT/quadrotor.tx
   echo "boxfddp: $(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet || echo '+dirty')"
 } > "$OUT/machine.txt"
 for r in $(seq 1 "$ROUNDS"); do
+  # The maze (ours only): the quadrotor's case lines with the collision cost, Crocoddyl's parameters and
+  # the project's default.
+  for params in crocoddyl default; do
+    taskset -c "$CPU" "$OURS" maze 1000 "$REPS" "$params" < "$OUT/quadrotor.txt" > "$OUT/maze_${params}_$r.jsonl"
+    taskset -c "$CPU" "$OURS" quadrotor 1000 "$REPS" "$params" < "$OUT/quadrotor.txt" > "$OUT/quadrotor_${params}_$r.jsonl"
+  done
   for p in cartpole quadrotor; do
     # Alternate which tool runs first in each round.
     if [ $((r % 2)) -eq 1 ]; then order="croc ours"; else order="ours croc"; fi
@@ -85,6 +91,31 @@ for p in ("cartpole", "quadrotor"):
           f" per iteration, boxfddp {s['ours_us_per_iteration_median']:.1f} us; ratio {s['ratio_median']:.3f}"
           f" (rounds {min(ratios):.3f}..{max(ratios):.3f}); iterations differ on {len(mismatches)} cases,"
           f" max relative cost difference {worst_cost:.1e}")
+def per(t, r):
+    rows = [json.loads(l) for l in open(f"{out}/{t}_{r}.jsonl")]
+    it = sum(c["n_iterations"] for c in rows)
+    fw = sum(c["n_forward"] for c in rows)
+    us = sum(c["cpu_us_med"] for c in rows)
+    return us / it, us / (it + fw), it, fw
+for params in ("crocoddyl", "default"):
+    ratios_it, ratios_pass = [], []
+    for r in range(1, rounds + 1):
+        m, q = per(f"maze_{params}", r), per(f"quadrotor_{params}", r)
+        ratios_it.append(m[0] / q[0])
+        ratios_pass.append(m[1] / q[1])
+    s = {
+        "maze_us_per_iteration": m[0], "quadrotor_us_per_iteration": q[0],
+        "maze_iterations": m[2], "maze_forward_passes": m[3],
+        "quadrotor_iterations": q[2], "quadrotor_forward_passes": q[3],
+        "ratio_per_iteration_median": statistics.median(ratios_it),
+        "ratio_per_pass_median": statistics.median(ratios_pass),
+        "ratio_per_iteration_per_round": ratios_it,
+    }
+    summary[f"maze_{params}"] = s
+    print(f"maze vs obstacle-free quadrotor ({params} parameters, same case lines): per iteration"
+          f" {s['ratio_per_iteration_median']:.2f}x ({m[0]:.1f} vs {q[0]:.1f} us in the last round), per"
+          f" backward + forward pass {s['ratio_per_pass_median']:.2f}x; maze {m[2]} iterations, {m[3]} forward"
+          f" passes, quadrotor {q[2]} and {q[3]}")
 json.dump(summary, open(f"{out}/summary.json", "w"), indent=1)
 PY
 cat "$OUT/machine.txt"

@@ -7,7 +7,8 @@
 //! (`cpu_us_min`, `cpu_us_med`, `wall_us_min`, `cpu_us_all`). Solve 0 is untimed (it also warms the
 //! workspace); solves 1..=REPS are timed, each from the same guess with the solver's reused workspace.
 //!
-//! usage: `paper_cases cartpole|quadrotor|maze MAXITER REPS < cases.txt > ours.jsonl`
+//! usage: `paper_cases cartpole|quadrotor|maze MAXITER REPS [crocoddyl|default] < cases.txt > ours.jsonl`
+//! (the solver's parameters: Crocoddyl 3.2.1's, the default here, or the project's `SolverParams::new`)
 //!
 //! `maze` solves the quadrotor's case lines in the paper's maze (`dynamics::quadrotor_maze_problem`, the
 //! same dynamics, bounds and goal plus the collision cost): no Crocoddyl counterpart, it measures what the
@@ -44,8 +45,10 @@ fn thread_cpu_us() -> f64 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    if args.len() != 4 {
-        eprintln!("usage: paper_cases cartpole|quadrotor|maze MAXITER REPS < cases > out.jsonl");
+    if !(4..=5).contains(&args.len()) {
+        eprintln!(
+            "usage: paper_cases cartpole|quadrotor|maze MAXITER REPS [crocoddyl|default] < cases > out.jsonl"
+        );
         std::process::exit(2);
     }
     let which = args[1].as_str();
@@ -67,9 +70,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     };
     // Crocoddyl 3.2.1's parameters: the same iterates as Crocoddyl's, so the time per iteration compares.
-    let mut params = boxfddp::SolverParams::crocoddyl(Variant::BoxFddp);
+    let mut params = match args.get(4).map_or("crocoddyl", String::as_str) {
+        "crocoddyl" => boxfddp::SolverParams::crocoddyl(Variant::BoxFddp),
+        "default" => boxfddp::SolverParams::new(Variant::BoxFddp),
+        other => return Err(format!("unknown parameters {other}").into()),
+    };
     params.max_iter = max_iter;
-    let mut solver = BoxFddp::new(params.check()?);
+    let mut solver = BoxFddp::new(params.clone().check()?);
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     for (i, line) in std::io::stdin().lock().lines().enumerate() {
@@ -99,7 +106,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             InitialGuess::from_states_controls(&problem, vec![x0; horizon + 1], us, feasible)?
         };
-        let first = solver.solve(&problem, &guess, &mut NoObserver)?;
+        let mut rec = ocp_core::Recorder::default();
+        let first = solver.solve(&problem, &guess, &mut rec)?;
+        // Line-search trials (forward passes): an accepted step 2^-k took k + 1, a rejection all of them.
+        let n_forward: usize = rec
+            .history
+            .iter()
+            .map(|h| {
+                if h.accepted {
+                    params
+                        .alphas
+                        .iter()
+                        .position(|&a| a == h.step)
+                        .map_or(1, |k| k + 1)
+                } else {
+                    params.alphas.len()
+                }
+            })
+            .sum();
         let (mut cpus, mut walls) = (Vec::with_capacity(reps), Vec::with_capacity(reps));
         let mut deterministic = true;
         for _ in 0..reps {
@@ -121,7 +145,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         writeln!(
             out,
-            "{{\"i\":{i},\"iter\":{},\"n_iterations\":{},\"converged\":{},\"cost\":{:e},\"stop\":{:e},\
+            "{{\"i\":{i},\"iter\":{},\"n_iterations\":{},\"n_forward\":{n_forward},\"converged\":{},\"cost\":{:e},\"stop\":{:e},\
              \"deterministic\":{deterministic},\"cpu_us_min\":{cmin:.3},\"cpu_us_med\":{cmed:.3},\
              \"wall_us_min\":{wmin:.3},\"cpu_us_all\":[{}]}}",
             first.iterations.saturating_sub(1),

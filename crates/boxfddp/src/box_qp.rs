@@ -177,6 +177,7 @@ impl BoxQp {
         // l[b][a]: row a, column b of the free Hessian's factor.
         let mut l = [[0.0f64; N]; N];
         let (mut g, mut qf) = ([0.0f64; N], [0.0f64; N]);
+        let (mut factored, mut nf_factored, mut free_factored) = (false, 0, [0usize; N]);
         let (reg, th_accept, th_grad) = (
             self.params.reg,
             self.params.th_acceptstep,
@@ -204,14 +205,21 @@ impl BoxQp {
                 }
             }
             let (fr, cl) = (&free[..nf], &clamped[..nc]);
-            for (b, &fj) in fr.iter().enumerate() {
-                for (a, &fi) in fr.iter().enumerate() {
-                    l[b][a] = hm[fj][fi];
+            // The factor of the free Hessian depends on the free set alone: refactor only when it changed
+            // (the same entries give the same factor).
+            if !(factored && nf == nf_factored && fr == &free_factored[..nf]) {
+                for (b, &fj) in fr.iter().enumerate() {
+                    for (a, &fi) in fr.iter().enumerate() {
+                        l[b][a] = hm[fj][fi];
+                    }
+                    l[b][b] += reg;
                 }
-                l[b][b] += reg;
-            }
-            if !factor_fixed(&mut l, nf) {
-                return Err(BoxQpFailure);
+                if !factor_fixed(&mut l, nf) {
+                    return Err(BoxQpFailure);
+                }
+                factored = true;
+                nf_factored = nf;
+                free_factored = free;
             }
             for (a, &fi) in fr.iter().enumerate() {
                 let mut s = q[fi];

@@ -6,7 +6,8 @@
 //! of three closed forms: beside the side (`|z| <= h`) `f = rho - R` with `rho = |p_xy|`, over a cap
 //! (`rho <= R`) `f = |z| - h`, off a rim `f = sqrt((rho - R)^2 + (|z| - h)^2)`. Its minimiser is an end point
 //! or the root of the monotone `f'(t)`, found by Newton's method safeguarded by bisection (quadratic
-//! convergence, typically 3-6 steps to machine precision; each step is about 30 flops and one square root).
+//! convergence, typically 2-4 steps to machine precision; each step is about 30 flops, two square roots and
+//! three divisions).
 //!
 //! Two cases have a whole interval of minimisers: a segment parallel to the axis beside the side, and a
 //! segment perpendicular to the axis over a cap (both happen at level attitude in the paper's maze, whose
@@ -146,7 +147,7 @@ fn minimiser(p0: &[f64; 3], d: &[f64; 3], radius: f64, half_height: f64) -> f64 
         return t;
     }
     // Bracket the root of f' with the end point on the downhill side.
-    let (mut lo, mut hi) = if e.g > 0.0 {
+    let (mut lo, mut g_lo, mut hi, mut g_hi) = if e.g > 0.0 {
         if t == 0.0 {
             return 0.0;
         }
@@ -154,7 +155,7 @@ fn minimiser(p0: &[f64; 3], d: &[f64; 3], radius: f64, half_height: f64) -> f64 
         if e0.region == Region::Inside || e0.g >= 0.0 {
             return 0.0;
         }
-        (0.0, t)
+        (0.0, e0.g, t, e.g)
     } else {
         if t == 1.0 {
             return 1.0;
@@ -163,16 +164,24 @@ fn minimiser(p0: &[f64; 3], d: &[f64; 3], radius: f64, half_height: f64) -> f64 
         if e1.region == Region::Inside || e1.g <= 0.0 {
             return 1.0;
         }
-        (t, 1.0)
+        (t, e.g, 1.0, e1.g)
     };
+    // Newton on f' from the current point; when its step leaves the bracket (or f'' vanishes), a
+    // regula-falsi step on the bracket with the Illinois modification (the end point kept twice in a row
+    // has its f' halved), which converges superlinearly where bisection would need fifty halvings.
     let mut e = e;
+    let mut kept = 0i8;
     for _ in 0..100 {
-        // Newton on f', bisection when a step leaves the bracket or f'' vanishes.
         let newton = t - e.g / e.gp;
+        // Converged: the Newton correction is at the rounding level of t.
+        if e.gp > 0.0 && (newton - t).abs() <= 4.0 * f64::EPSILON {
+            return newton.clamp(lo, hi);
+        }
         let next = if e.gp > 0.0 && newton > lo && newton < hi {
             newton
         } else {
-            0.5 * (lo + hi)
+            let s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+            if s > lo && s < hi { s } else { 0.5 * (lo + hi) }
         };
         if (next - t).abs() <= 4.0 * f64::EPSILON || hi - lo <= 4.0 * f64::EPSILON {
             return next;
@@ -184,8 +193,18 @@ fn minimiser(p0: &[f64; 3], d: &[f64; 3], radius: f64, half_height: f64) -> f64 
         }
         if e.g < 0.0 {
             lo = t;
+            g_lo = e.g;
+            if kept == 1 {
+                g_hi *= 0.5;
+            }
+            kept = 1;
         } else {
             hi = t;
+            g_hi = e.g;
+            if kept == -1 {
+                g_lo *= 0.5;
+            }
+            kept = -1;
         }
     }
     t
