@@ -3,7 +3,7 @@
 
 use ocp_core::Problem;
 
-use crate::workspace::{Workspace, inf_norm, is_bad};
+use crate::workspace::{Workspace, is_bad};
 use crate::{Variant, dense};
 
 /// A trial produced NaN, infinity or values >= 1e30.
@@ -99,7 +99,8 @@ fn forward_pass_impl(
             .step(&ws.xs_try[t], &ws.us_try[t], &mut ws.xnext[t]);
         ws.costs[t] = m.cost.value(&ws.xs_try[t], &ws.us_try[t]);
         cost += ws.costs[t];
-        if is_bad(cost) || is_bad(inf_norm(ws.xnext[t].as_slice())) {
+        // is_bad(inf_norm(xnext)), branch-free: NaN, infinite or >= 1e30 anywhere.
+        if is_bad(cost) || !dense::all_below(ws.xnext[t].as_slice(), 1e30) {
             return Err(ForwardFailure);
         }
     }
