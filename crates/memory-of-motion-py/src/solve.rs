@@ -78,6 +78,7 @@ pub fn solve<'py>(
         variant,
         max_iter,
         bounds: None,
+        crocoddyl: false,
     };
     let r = py
         .detach(|| memory_of_motion::solve(&req, &mut ocp_core::NoObserver))

@@ -136,7 +136,10 @@ pub(crate) fn solve_start(
     let problem = family.problem(&x0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     rng.set_stream(1 + index as u64);
-    let mut sp = SolverParams::new(Variant::BoxFddp);
+    // Datasets are generated with Crocoddyl 3.2.1's solver, as the paper's were and as every dataset
+    // of this project has been (a generation reproduces earlier files bit for bit); the project's
+    // default parameters serve warm-started solves (evaluation, `mom solve`).
+    let mut sp = SolverParams::crocoddyl(Variant::BoxFddp);
     sp.max_iter = params.max_iter;
     let mut solver = BoxFddp::new(sp.check()?);
     let mut solutions = Vec::new();

@@ -43,6 +43,7 @@
 //!     variant: Variant::BoxFddp,
 //!     max_iter: 1000,
 //!     bounds: None,
+//!     crocoddyl: true, // Crocoddyl 3.2.1's parameters: its 10 iterations
 //! };
 //! let report = solve(&req, &mut ocp_core::NoObserver)?;
 //! assert!(report.converged);

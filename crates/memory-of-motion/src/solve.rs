@@ -50,6 +50,9 @@ pub struct SolveRequest {
     pub max_iter: usize,
     /// Control bounds replacing the problem's (lower, upper), each of length 1 (broadcast) or `nu`.
     pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+    /// Crocoddyl 3.2.1's parameters (`SolverParams::crocoddyl`) instead of the project's default
+    /// (`SolverParams::new`).
+    pub crocoddyl: bool,
 }
 
 /// An initial guess as read from a JSON file `{"us": [...], "xs": [...], "is_feasible": bool}`.
@@ -214,7 +217,11 @@ pub fn solve(req: &SolveRequest, observer: &mut dyn Observer) -> Result<SolveRep
             reason: "must be at least 1".into(),
         });
     }
-    let mut params = SolverParams::new(req.variant);
+    let mut params = if req.crocoddyl {
+        SolverParams::crocoddyl(req.variant)
+    } else {
+        SolverParams::new(req.variant)
+    };
     params.max_iter = req.max_iter;
     let mut solver = BoxFddp::new(params.check()?);
     let s = solver.solve(&problem, &guess, observer)?;

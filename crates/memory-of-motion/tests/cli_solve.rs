@@ -1,4 +1,4 @@
-//! `mom solve` end to end: results as Crocoddyl's on oracle cases, clear errors with exit code 2.
+//! `mom solve` end to end: results as Crocoddyl's on oracle cases (`--crocoddyl`), clear errors with exit code 2.
 
 mod common;
 use common::mom;
@@ -22,6 +22,7 @@ fn paper_cartpole_cold_start_matches_crocoddyl() {
         "paper-cartpole",
         "--x0",
         "-0.5453279550656607,-1.1513413075988739,1.1894618293309365,0.5537203787921494",
+        "--crocoddyl",
         "--json",
     ]);
     assert_eq!(v["converged"], true);
@@ -42,6 +43,7 @@ fn paper_quadrotor_hover_start_matches_crocoddyl() {
         "paper-quadrotor",
         "--x0",
         "-1.4167182101590865,-2.1015502286475156,-1.4497884236529934,0,0,0,0,0,0,0,0,0",
+        "--crocoddyl",
         "--json",
     ]);
     assert_eq!(v["iterations"], 83);
@@ -65,6 +67,7 @@ fn control_guess_is_rolled_out_and_feasible() {
         "0,0,0,0",
         "--init",
         path.to_str().unwrap(),
+        "--crocoddyl",
         "--json",
     ]);
     assert_eq!(v["iterations"], 44);
@@ -80,6 +83,7 @@ fn control_guess_is_rolled_out_and_feasible() {
         "0,0,0,0",
         "--init",
         path.to_str().unwrap(),
+        "--crocoddyl",
         "--json",
     ]);
     assert_eq!(v["converged"], true);

@@ -41,6 +41,10 @@ pub struct SolveArgs {
     /// Upper control bound(s) replacing the problem's.
     #[arg(long, allow_hyphen_values = true, requires = "u_lb")]
     u_ub: Option<String>,
+    /// Crocoddyl 3.2.1's solver parameters exactly (default: the project's, which add interior feedback,
+    /// guess projection, the box QP while infeasible and a faster regularisation schedule).
+    #[arg(long)]
+    crocoddyl: bool,
     /// Print every iteration to standard error.
     #[arg(long)]
     verbose: bool,
@@ -68,6 +72,7 @@ pub fn run_solve(args: &SolveArgs) -> Result<(), MomError> {
         variant,
         max_iter: args.max_iter,
         bounds,
+        crocoddyl: args.crocoddyl,
     };
     let report = if args.verbose {
         let mut printer = VerbosePrinter::new(std::io::stderr(), ObserverMode::Always);
