@@ -3,7 +3,8 @@
 //! ```sh
 //! cargo run --release -p memory-of-motion --example solver_settings -- MODEL [METHODS] [SETTINGS] [THREADS]
 //! ```
-//! `MODEL`: `results/warmstart/model.mom` of `cargo xtask warmstart`; `METHODS`: comma-separated (default
+//! `MODEL`: `results/warmstart/model.mom` of `cargo xtask warmstart` (or `results/warmstart/cartpole/model.mom`
+//! of `--system cartpole`: the family is the model's); `METHODS`: comma-separated (default
 //! `moe`); `SETTINGS`: comma-separated names from the list below (default all); the 500 test starts of the
 //! benchmark (seed 0). Prints, per setting and method, success, iterations (mean, median, at the limit),
 //! mean seconds, and the final costs against the `crocoddyl` setting's from the same guesses; writes
@@ -12,9 +13,9 @@
 
 use anyhow::{Result, bail};
 use boxfddp::{SolverParams, StationarityTest, Variant};
-use memory_of_motion::families::QuadrotorMazeFamily;
+use memory_of_motion::families::{CartpoleFamily, QuadrotorMazeFamily};
 use memory_of_motion::{
-    EvaluationOptions, Method, NoProgress, WarmStartModel, evaluate, test_starts,
+    EvaluationOptions, Family, Method, NoProgress, WarmStartModel, evaluate, test_starts,
 };
 
 /// The settings compared: Crocoddyl's, each remedy of the crawl alone and together, the project's default,
@@ -76,6 +77,20 @@ fn settings() -> Vec<(&'static str, SolverParams)> {
             },
         ),
         ("default", default.clone()),
+        (
+            "default-without-qp-when-infeasible",
+            SolverParams {
+                box_qp_when_infeasible: false,
+                ..default.clone()
+            },
+        ),
+        (
+            "default-without-stepinc",
+            SolverParams {
+                th_stepinc: 0.01,
+                ..default.clone()
+            },
+        ),
         ("default+kkt0.02", kkt(0.02)),
         ("default+kkt0.05", kkt(0.05)),
         ("default+kkt0.1", kkt(0.1)),
@@ -95,9 +110,14 @@ fn main() -> Result<()> {
         .collect::<Result<_, _>>()?;
     let wanted: Option<Vec<&str>> = args.get(2).map(|s| s.split(',').collect());
     let threads: usize = args.get(3).map_or(Ok(2), |s| s.parse())?;
-    let family = QuadrotorMazeFamily::default();
-    let model = WarmStartModel::load(std::path::Path::new(model), Some("quadrotor-maze"))?;
-    let starts = test_starts(&family, 500, 0);
+    let model = WarmStartModel::load(std::path::Path::new(model), None)?;
+    // The families of `cargo xtask warmstart` and `--system cartpole`.
+    let family = if model.family == "paper-cartpole" {
+        Family::new(CartpoleFamily::random_starts())
+    } else {
+        Family::new(QuadrotorMazeFamily::default())
+    };
+    let starts = test_starts(&*family, 500, 0);
     let mut reference: Option<Vec<Vec<f64>>> = None;
     let mut out = serde_json::Map::new();
     for (name, solver) in settings() {
@@ -111,7 +131,7 @@ fn main() -> Result<()> {
             solver,
             ..EvaluationOptions::default()
         };
-        let eval = evaluate(&family, &model, &starts, &opts, &NoProgress)?;
+        let eval = evaluate(&*family, &model, &starts, &opts, &NoProgress)?;
         let costs: Vec<Vec<f64>> = (0..methods.len())
             .map(|j| eval.runs_of(j).map(|r| r.cost).collect())
             .collect();
@@ -122,7 +142,7 @@ fn main() -> Result<()> {
             let mut rel: Vec<f64> = eval
                 .runs_of(j)
                 .zip(&reference[j])
-                .filter(|(r, c)| r.success && **c < 100.0)
+                .filter(|(r, c)| r.success && c.is_finite())
                 .map(|(r, c)| (r.cost - c) / c)
                 .collect();
             rel.sort_by(f64::total_cmp);
