@@ -410,8 +410,8 @@ fn objective_fixed<const N: usize>(hm: &[[f64; N]; N], q: &[f64; N], x: &[f64; N
 fn factor_fixed<const N: usize>(l: &mut [[f64; N]; N], n: usize) -> bool {
     for j in 0..n {
         let mut d = l[j][j];
-        for k in 0..j {
-            d -= l[k][j] * l[k][j];
+        for lk in l.iter().take(j) {
+            d -= lk[j] * lk[j];
         }
         if !(d > 0.0) || !d.is_finite() {
             return false;
@@ -420,8 +420,8 @@ fn factor_fixed<const N: usize>(l: &mut [[f64; N]; N], n: usize) -> bool {
         l[j][j] = d;
         for i in (j + 1)..n {
             let mut s = l[j][i];
-            for k in 0..j {
-                s -= l[k][i] * l[k][j];
+            for lk in l.iter().take(j) {
+                s -= lk[i] * lk[j];
             }
             l[j][i] = s / d;
         }
@@ -543,11 +543,12 @@ mod fixed_size_tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// `(H, q, lb, ub, x0)`.
+    type Qp = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
     /// A random QP of size `n`: `H = A A^T + 0.1 I` (sometimes indefinite: `- 2 I`), box `[-w, w]`
     /// around random centres, a random warm start.
-    fn problem(
-        n: usize,
-    ) -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    fn problem(n: usize) -> impl Strategy<Value = Qp> {
         (
             prop::collection::vec(-2.0..2.0f64, n * n),
             prop::collection::vec(-5.0..5.0f64, n),

@@ -12,6 +12,13 @@
 //! - the stopping rule `|d1 + d2/2| < th_stop` after a step from a feasible iterate;
 //! - warm starts from states and controls, infeasible ones included ([`ocp_core::InitialGuess`]).
 //!
+//! That is [`SolverParams::crocoddyl`]. The project's default, [`SolverParams::new`] (and
+//! [`BoxFddp::with_defaults`]), adds for the box variants what keeps warm-started solves from crawling near
+//! active bounds: feedback only for controls away from their bounds, the guess's controls projected into them,
+//! the box QP while infeasible and more regularisation after partial steps; an optional stationarity (KKT) test
+//! ([`StationarityTest`]) stops at first-order optimal iterates. `docs/solver.md` and `docs/warmstart.md` give
+//! the semantics and the measurements.
+//!
 //! Parameters are checked once ([`SolverParams::check`] gives [`ValidParams`]); all buffers live in a
 //! workspace allocated at the first solve, so iterations allocate nothing.
 //!

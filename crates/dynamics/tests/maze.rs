@@ -261,8 +261,8 @@ proptest! {
             prop_assert!(c.is_some(), "obstacle {k} at distance {d} missing");
             let c = c.unwrap();
             prop_assert!((c.distance - d).abs() < 1e-9, "obstacle {k}: {} vs {d}", c.distance);
-            for i in 0..6 {
-                prop_assert!((c.gradient[i] - g[i]).abs() < 1e-6, "obstacle {k} coordinate {i}: {} vs {}", c.gradient[i], g[i]);
+            for (i, (a, b)) in c.gradient.iter().zip(&g).enumerate() {
+                prop_assert!((a - b).abs() < 1e-6, "obstacle {k} coordinate {i}: {a} vs {b}");
             }
         }
     }
