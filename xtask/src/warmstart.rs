@@ -9,6 +9,13 @@
 //! `cargo xtask cartpole` (`results/cartpole/random_start.momd`, generated here when missing), labelled by the
 //! same clustering (SO(2) form, velocities x 1/5), tests from the same start box; a success there is the dataset's
 //! acceptance rule (converged, terminal cost below 0.1, |u| <= 10). Results go to `results/warmstart/cartpole/`.
+//!
+//! `--formulation authors` (quadrotor only) runs it under the authors' formulation of the maze, a fidelity
+//! mode ([`memory_of_motion::families::Formulation::Authors`]: EXOTica's collision and control Jacobians,
+//! the floating base's attitude convention, EXOTica's BoxFDDP settings), on its own dataset
+//! (`results/quadrotor/maze_authors.momd`, generated and clustered here when missing), with test starts
+//! from the authors' evaluation box (`(-1.75)^3 + U(-1, 1)^3`). Results go to `results/warmstart/authors/`,
+//! with each failed solve classified (collision, stall at the iteration limit, a converged local minimum).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -16,7 +23,7 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 
 use crate::Flags;
-use memory_of_motion::families::{CartpoleFamily, QuadrotorMazeFamily};
+use memory_of_motion::families::{CartpoleFamily, Formulation, QuadrotorMazeFamily};
 use memory_of_motion::{
     Dataset, Evaluation, EvaluationOptions, Family, GenerationParams, Method, NoProgress,
     ProblemFamily, RunRecord, WarmStartModel, WarmStartParams, cluster, dataset_file,
@@ -43,6 +50,7 @@ enum System {
 #[derive(Debug, Clone)]
 struct Options {
     system: System,
+    formulation: Formulation,
     tests: usize,
     train_starts: usize,
     seed: u64,
@@ -56,6 +64,7 @@ impl Options {
     fn parse(flags: &Flags) -> Result<Self> {
         flags.allow_only(&[
             "system",
+            "formulation",
             "tests",
             "train-starts",
             "seed",
@@ -69,18 +78,44 @@ impl Options {
             Some("cartpole") => System::Cartpole,
             Some(s) => bail!("--system {s}: expected quadrotor or cartpole"),
         };
+        let formulation = match flags
+            .path("formulation")?
+            .as_deref()
+            .and_then(|p| p.to_str())
+        {
+            None | Some("exact") => Formulation::Exact,
+            Some("authors") if system == System::Quadrotor => Formulation::Authors,
+            Some("authors") => {
+                bail!("--formulation authors is a formulation of the quadrotor maze")
+            }
+            Some(s) => bail!("--formulation {s}: expected exact or authors"),
+        };
         let root = crate::workspace_root().join("results");
-        let (dataset, out) = match system {
-            System::Quadrotor => (root.join("quadrotor/maze.momd"), "warmstart"),
-            System::Cartpole => (
+        let (dataset, out) = match (system, formulation) {
+            (System::Quadrotor, Formulation::Authors) => (
+                root.join("quadrotor/maze_authors.momd"),
+                "warmstart/authors",
+            ),
+            (System::Quadrotor, _) => (root.join("quadrotor/maze.momd"), "warmstart"),
+            (System::Cartpole, _) => (
                 root.join("cartpole/random_start.momd"),
                 "warmstart/cartpole",
             ),
         };
         let o = Self {
             system,
+            formulation,
             tests: flags.usize_or("tests", 500)?,
-            train_starts: flags.usize_or("train-starts", 2000)?,
+            // The authors sampled 10 000 starts; under their formulation most RRT-Connect guesses end
+            // in collision and are not kept, so the same count is used to get a dataset of useful size.
+            train_starts: flags.usize_or(
+                "train-starts",
+                if formulation == Formulation::Authors {
+                    10_000
+                } else {
+                    2000
+                },
+            )?,
             seed: flags.u64_or("seed", 0)?,
             threads: flags.threads()?,
             dataset: flags.path("dataset")?.unwrap_or(dataset),
@@ -96,8 +131,23 @@ impl Options {
     /// The family, as `cargo xtask quadrotor` / `cargo xtask cartpole` generate it.
     fn family(&self) -> Family {
         match self.system {
-            System::Quadrotor => Family::new(QuadrotorMazeFamily::default()),
+            System::Quadrotor => {
+                Family::new(QuadrotorMazeFamily::default().with_formulation(self.formulation))
+            }
             System::Cartpole => Family::new(CartpoleFamily::random_starts()),
+        }
+    }
+
+    /// The family the test (and validation) starts are drawn from: the training family, except under the
+    /// authors' formulation, whose tests come from the authors' evaluation box `(-1.75)^3 + U(-1, 1)^3`.
+    fn test_family(&self) -> Family {
+        match (self.system, self.formulation) {
+            (System::Quadrotor, Formulation::Authors) => Family::new(QuadrotorMazeFamily {
+                start_lower: [-2.75; 3],
+                start_upper: [-0.75; 3],
+                ..QuadrotorMazeFamily::authors()
+            }),
+            _ => self.family(),
         }
     }
 }
@@ -148,10 +198,52 @@ fn dataset_and_labels(o: &Options, family: &dyn ProblemFamily) -> Result<(Datase
     let c = cluster(&ds, &family.cluster_options(ds.len()).threads(o.threads))?;
     eprintln!("{} solutions in {} classes", ds.len(), c.num_clusters);
     let labels = c.labels.clone();
-    Ok((ds.with_clustering(c)?, labels))
+    let ds = ds.with_clustering(c)?;
+    if o.formulation == Formulation::Authors {
+        // No other command makes this dataset: keep it for the next run.
+        if let Some(dir) = o.dataset.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        dataset_file::save(&o.dataset, &ds)?;
+        eprintln!("wrote {}", o.dataset.display());
+    }
+    Ok((ds, labels))
 }
 
 struct TrainLog;
+
+/// Why the failed solves of one method failed ([`failure_causes`]).
+#[derive(Debug, Default, serde::Serialize)]
+struct FailureCauses {
+    collision: usize,
+    stall: usize,
+    local_minimum: usize,
+    other: usize,
+    /// Starts whose guess has a knot in collision (one-guess methods on the maze).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    guess_in_collision: Option<usize>,
+    /// Of which the solve failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    guess_in_collision_and_failed: Option<usize>,
+}
+
+/// Classifies the failed runs: in collision, else stalled at the iteration limit, else a converged
+/// collision-free local minimum, else other.
+fn failure_causes<'a>(runs: impl Iterator<Item = &'a RunRecord>) -> FailureCauses {
+    let mut c = FailureCauses::default();
+    for r in runs.filter(|r| !r.success) {
+        if r.in_collision == Some(true) {
+            c.collision += 1;
+        } else if r.at_limit {
+            c.stall += 1;
+        } else if r.converged {
+            c.local_minimum += 1;
+        } else {
+            c.other += 1;
+        }
+    }
+    c
+}
 
 impl moe::TrainObserver for TrainLog {
     fn observe(&mut self, _info: &moe::EpochInfo<'_>) {}
@@ -191,9 +283,13 @@ pub fn run(flags: &Flags) -> Result<()> {
     );
 
     // The gated mixture's threshold, chosen on validation starts of their own seed (not the tests').
-    let validation = test_starts(&*family, VALIDATION_STARTS, o.seed.wrapping_add(1));
+    let test_family = o.test_family();
+    let validation = test_starts(&*test_family, VALIDATION_STARTS, o.seed.wrapping_add(1));
     let base = EvaluationOptions {
         threads: o.threads,
+        solver: family
+            .solver_params()
+            .unwrap_or_else(|| EvaluationOptions::default().solver),
         ..EvaluationOptions::default()
     };
     let (threshold, sweep) = gate_threshold_sweep(
@@ -217,7 +313,7 @@ pub fn run(flags: &Flags) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let starts = test_starts(&*family, o.tests, o.seed);
+    let starts = test_starts(&*test_family, o.tests, o.seed);
     let mut methods_run = Method::BENCHMARK.to_vec();
     methods_run.push(Method::MoeGated(threshold));
     methods_run.push(Method::MoeFallback);
@@ -336,7 +432,40 @@ pub fn run(flags: &Flags) -> Result<()> {
 
     // Starts that no method solves: their best known cost shows whether the threshold or the guesses fail.
     let names: Vec<String> = eval.methods.iter().map(Method::to_string).collect();
+    let mut causes = serde_json::Map::new();
+    for (j, name) in names.iter().enumerate() {
+        let mut c = failure_causes(eval.runs_of(j));
+        // Where the guess itself starts: a knot of the guess in collision (the maze, one-guess methods).
+        if o.system == System::Quadrotor && eval.methods[j].is_direct() {
+            let maze = QuadrotorMazeFamily::default().with_formulation(o.formulation);
+            let (mut colliding, mut colliding_failed) = (0, 0);
+            for (start, run) in starts.iter().zip(eval.runs_of(j)) {
+                let problem = family.problem(start)?;
+                let guesses =
+                    memory_of_motion::method_guesses(&model, eval.methods[j], &problem, start)?;
+                if guesses.iter().any(|(xs, _)| maze.trajectory_collides(xs)) {
+                    colliding += 1;
+                    colliding_failed += usize::from(!run.success);
+                }
+            }
+            c.guess_in_collision = Some(colliding);
+            c.guess_in_collision_and_failed = Some(colliding_failed);
+        }
+        eprintln!(
+            "  {name:>15} failures: {} in collision, {} stalled at the iteration limit, {} converged to a collision-free local minimum, {} other; guesses with a knot in collision: {} ({} of them failed)",
+            c.collision,
+            c.stall,
+            c.local_minimum,
+            c.other,
+            c.guess_in_collision.map_or("-".into(), |v| v.to_string()),
+            c.guess_in_collision_and_failed
+                .map_or("-".into(), |v| v.to_string()),
+        );
+        causes.insert(name.clone(), serde_json::to_value(&c)?);
+    }
     let failures_shared = json!({
+        "causes": causes,
+        "causes_rule": "a failed solve (the success rule not met) ends in collision (a knot collides), else stalled (at the iteration limit), else a local minimum (converged, collision-free), else other (stopped otherwise)",
         "unsolved_by_every_method": eval.unsolved.len(),
         "their_best_known_cost": eval.unsolved.iter().map(|&i| eval.best_known_cost[i]).collect::<Vec<_>>(),
         "failures_per_method": names.iter().enumerate().map(|(j, name)| {
@@ -370,6 +499,9 @@ pub fn run(flags: &Flags) -> Result<()> {
         "format": "mom-warmstart-summary",
         "version": 1,
         "system": family.name(),
+        "formulation": format!("{:?}", o.formulation).to_lowercase(),
+        "family": family.description(),
+        "test_starts": test_family.description(),
         "n_train": ds.len(),
         "train_cluster_sizes": sizes,
         "n_tests": o.tests,

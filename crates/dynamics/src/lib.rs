@@ -46,8 +46,8 @@ pub use crocoddyl_cartpole::{
 };
 pub use error::DynamicsError;
 pub use maze::{
-    CollisionCost, Maze, MazeRunningCost, MazeTask, MazeTerminalCost, ObstacleContact,
-    quadrotor_maze_problem,
+    AttitudeConvention, CollisionCost, CollisionJacobian, Maze, MazeRunningCost, MazeTask,
+    MazeTerminalCost, ObstacleContact, quadrotor_maze_problem,
 };
 pub use pendulum::{Pendulum, PendulumParams, pendulum_swingup_problem};
 pub use quadrotor::{Quadrotor, QuadrotorParams, QuadrotorTask, paper_quadrotor_problem};

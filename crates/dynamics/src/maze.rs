@@ -29,12 +29,42 @@ use crate::error::{DynamicsError, positive};
 use crate::segment_cylinder;
 use crate::{QuadraticRunningCost, QuadraticTerminalCost, Quadrotor, QuadrotorTask};
 
+/// How the state's Euler angles `(phi, theta, psi)` pose the collision body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AttitudeConvention {
+    /// `R = Rz(psi) Rx(phi) Ry(theta)`: the dynamics' rotation (the project's maze).
+    #[default]
+    Zxy,
+    /// `R = Rz(psi) Ry(theta) Rx(phi)`: EXOTica's floating base of RPY joints, which posed the authors'
+    /// collision body (not quite the dynamics' attitude; the difference is second order in the angles).
+    Zyx,
+}
+
+/// The collision task's Jacobian the solver sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CollisionJacobian {
+    /// The penalty's true gradient (the project's maze).
+    #[default]
+    Exact,
+    /// As EXOTica's `SmoothCollisionDistance` codes it (the authors' formulation): per obstacle within the
+    /// margin `m`, `(2 / m^2) n1 . J_a`, with `n1` the proxy's normal and `J_a` the Jacobian of the body's
+    /// witness point. Outside the obstacle `n1` points from the body to the obstacle: the true gradient's
+    /// direction with the factor `2 / m^2` in place of `2 (1 - d / m) / m` (too steep by `m / (m - d)`, and
+    /// a jump from 0 to `2 / m^2` at the margin). Inside it (FCL's contact normal, negated) `n1` points from
+    /// the obstacle into the body: the coded gradient of a penetrating body points deeper into the obstacle.
+    Exotica,
+    /// EXOTica's factor `2 / m^2` with the true direction inside obstacles too: [`CollisionJacobian::Exotica`]
+    /// without its penetration normal (an ablation, to tell the two parts apart).
+    ExoticaScale,
+}
+
 /// Static obstacles and the quadrotor's collision body.
 #[derive(Clone)]
 pub struct Maze {
     obstacles: Vec<Capsule>,
     body: Cylinder,
     margin: f64,
+    attitude: AttitudeConvention,
 }
 
 impl std::fmt::Debug for Maze {
@@ -44,6 +74,7 @@ impl std::fmt::Debug for Maze {
             .field("body_radius", &self.body.radius)
             .field("body_half_height", &self.body.half_height)
             .field("margin", &self.margin)
+            .field("attitude", &self.attitude)
             .finish()
     }
 }
@@ -60,14 +91,20 @@ pub struct ObstacleContact {
     pub gradient: [f64; 6],
 }
 
-/// Euler-angle rotation `Rz(psi) Rx(phi) Ry(theta)`, row-major (the products of
-/// [`rotation_and_derivatives`] written out).
-fn rotation(phi: f64, theta: f64, psi: f64) -> [[f64; 3]; 3] {
-    rotation_and_derivatives(phi, theta, psi).0
+/// Euler-angle rotation of `order`, row-major (the products of [`rotation_and_derivatives`] written
+/// out).
+fn rotation(order: AttitudeConvention, phi: f64, theta: f64, psi: f64) -> [[f64; 3]; 3] {
+    rotation_and_derivatives(order, phi, theta, psi).0
 }
 
-/// Euler-angle rotation `Rz(psi) Rx(phi) Ry(theta)` and its three partial derivatives, row-major.
-fn rotation_and_derivatives(phi: f64, theta: f64, psi: f64) -> ([[f64; 3]; 3], [[[f64; 3]; 3]; 3]) {
+/// Euler-angle rotation of `order` (`Rz(psi) Rx(phi) Ry(theta)` or `Rz(psi) Ry(theta) Rx(phi)`) and its
+/// partial derivatives with respect to `phi`, `theta` and `psi`, row-major.
+fn rotation_and_derivatives(
+    order: AttitudeConvention,
+    phi: f64,
+    theta: f64,
+    psi: f64,
+) -> ([[f64; 3]; 3], [[[f64; 3]; 3]; 3]) {
     let (sf, cf) = phi.sin_cos();
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = psi.sin_cos();
@@ -86,11 +123,22 @@ fn rotation_and_derivatives(phi: f64, theta: f64, psi: f64) -> ([[f64; 3]; 3], [
         }
         c
     };
-    let r = mul(&mul(&rz, &rx), &ry);
-    let d_phi = mul(&mul(&rz, &drx), &ry);
-    let d_theta = mul(&mul(&rz, &rx), &dry);
-    let d_psi = mul(&mul(&drz, &rx), &ry);
-    (r, [d_phi, d_theta, d_psi])
+    match order {
+        AttitudeConvention::Zxy => {
+            let r = mul(&mul(&rz, &rx), &ry);
+            let d_phi = mul(&mul(&rz, &drx), &ry);
+            let d_theta = mul(&mul(&rz, &rx), &dry);
+            let d_psi = mul(&mul(&drz, &rx), &ry);
+            (r, [d_phi, d_theta, d_psi])
+        }
+        AttitudeConvention::Zyx => {
+            let r = mul(&mul(&rz, &ry), &rx);
+            let d_phi = mul(&mul(&rz, &ry), &drx);
+            let d_theta = mul(&mul(&rz, &dry), &rx);
+            let d_psi = mul(&mul(&drz, &ry), &rx);
+            (r, [d_phi, d_theta, d_psi])
+        }
+    }
 }
 
 impl Maze {
@@ -106,7 +154,26 @@ impl Maze {
                 .collect(),
             body: Cylinder::new(0.11, 0.4),
             margin: 1.0,
+            attitude: AttitudeConvention::Zxy,
         }
+    }
+
+    /// The paper's maze as the authors' EXOTica scene posed it: [`Maze::paper`] with the floating base's
+    /// attitude convention ([`AttitudeConvention::Zyx`]).
+    pub fn authors() -> Self {
+        Self::paper().with_attitude(AttitudeConvention::Zyx)
+    }
+
+    /// The same maze with the body posed by another Euler-angle convention.
+    #[must_use]
+    pub fn with_attitude(mut self, attitude: AttitudeConvention) -> Self {
+        self.attitude = attitude;
+        self
+    }
+
+    /// How the state's Euler angles pose the body.
+    pub fn attitude(&self) -> AttitudeConvention {
+        self.attitude
     }
 
     /// A maze from capsules `(a, b, radius)`, a cylindrical body `(radius, height)` and a margin.
@@ -142,6 +209,7 @@ impl Maze {
             obstacles,
             body: Cylinder::new(body_height / 2.0, body_radius),
             margin,
+            attitude: AttitudeConvention::Zxy,
         })
     }
 
@@ -163,13 +231,22 @@ impl Maze {
             .collect()
     }
 
-    fn body_pose(position: [f64; 3], angles: [f64; 3]) -> Pose {
+    fn body_pose(&self, position: [f64; 3], angles: [f64; 3]) -> Pose {
         let [phi, theta, psi] = angles;
+        let attitude = match self.attitude {
+            AttitudeConvention::Zxy => {
+                Rotation::from_rotation_z(psi)
+                    * Rotation::from_rotation_x(phi)
+                    * Rotation::from_rotation_y(theta)
+            }
+            AttitudeConvention::Zyx => {
+                Rotation::from_rotation_z(psi)
+                    * Rotation::from_rotation_y(theta)
+                    * Rotation::from_rotation_x(phi)
+            }
+        };
         // The cylinder's axis is its local y; the body's axis is z: a fixed quarter turn about x.
-        let rotation = Rotation::from_rotation_z(psi)
-            * Rotation::from_rotation_x(phi)
-            * Rotation::from_rotation_y(theta)
-            * Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2);
+        let rotation = attitude * Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2);
         Pose::from_parts(Vector::from_array(position), rotation)
     }
 
@@ -212,7 +289,7 @@ impl Maze {
         prediction: f64,
         mut visit: impl FnMut(ObstacleContact),
     ) {
-        let r_mat = rotation(angles[0], angles[1], angles[2]);
+        let r_mat = rotation(self.attitude, angles[0], angles[1], angles[2]);
         let center = Vector::from_array(position);
         let (radius, half_height) = (self.body.radius, self.body.half_height);
         // Radius of a ball around the body's centre that contains the body.
@@ -259,7 +336,7 @@ impl Maze {
                 (d, n, c.on_cylinder)
             } else {
                 // The capsule's axis enters the body: deep penetration; EPA gives depth and normal.
-                let pose = Self::body_pose(position, angles);
+                let pose = self.body_pose(position, angles);
                 let Ok(Some(contact)) =
                     query::contact(&pose, &self.body, &Pose::IDENTITY, obstacle, prediction)
                 else {
@@ -274,7 +351,8 @@ impl Maze {
             };
             let mut gradient = [0.0; 6];
             if GRADIENT {
-                let (_, dr) = rotation_and_derivatives(angles[0], angles[1], angles[2]);
+                let (_, dr) =
+                    rotation_and_derivatives(self.attitude, angles[0], angles[1], angles[2]);
                 // World normal n = R n_body; moving the body by a translation changes d by -n; turning it
                 // moves the witness point by (dR/d angle) q.
                 let n: [f64; 3] =
@@ -327,6 +405,19 @@ impl Maze {
 
     /// The penalty `phi` and its gradient with respect to `(x, y, z, phi, theta, psi)` of a 12-D state.
     pub fn penalty(&self, x: &[f64], gradient: Option<&mut [f64; 6]>) -> f64 {
+        self.penalty_with(x, CollisionJacobian::Exact, gradient)
+    }
+
+    /// The penalty `phi` and the Jacobian `jacobian` says the solver sees: the true gradient
+    /// ([`CollisionJacobian::Exact`], as [`Maze::penalty`]) or EXOTica's coded one
+    /// ([`CollisionJacobian::Exotica`]: `sum over obstacles within the margin of s (2 / m^2) (-grad d)`,
+    /// `s = 1` outside the obstacle and `-1` touching or inside it).
+    pub fn penalty_with(
+        &self,
+        x: &[f64],
+        jacobian: CollisionJacobian,
+        gradient: Option<&mut [f64; 6]>,
+    ) -> f64 {
         let m = self.margin;
         let mut phi = 0.0;
         let mut grad = [0.0; 6];
@@ -334,7 +425,11 @@ impl Maze {
             if c.distance < m {
                 let e = 1.0 - c.distance / m;
                 phi += e * e;
-                let dphi_dd = -2.0 * e / m;
+                let dphi_dd = match jacobian {
+                    CollisionJacobian::Exact => -2.0 * e / m,
+                    CollisionJacobian::Exotica if c.distance <= 0.0 => 2.0 / (m * m),
+                    CollisionJacobian::Exotica | CollisionJacobian::ExoticaScale => -2.0 / (m * m),
+                };
                 for (g, &dd) in grad.iter_mut().zip(&c.gradient) {
                     *g += dphi_dd * dd;
                 }
@@ -352,6 +447,7 @@ impl Maze {
 pub struct CollisionCost {
     maze: Arc<Maze>,
     weight: f64,
+    jacobian: CollisionJacobian,
 }
 
 impl CollisionCost {
@@ -361,7 +457,18 @@ impl CollisionCost {
     /// [`DynamicsError::InvalidParameter`] for a negative or non-finite weight.
     pub fn new(maze: Arc<Maze>, weight: f64) -> Result<Self, DynamicsError> {
         crate::error::non_negative("collision weight", weight)?;
-        Ok(Self { maze, weight })
+        Ok(Self {
+            maze,
+            weight,
+            jacobian: CollisionJacobian::Exact,
+        })
+    }
+
+    /// The same cost with the solver seeing `jacobian` (its value is unchanged).
+    #[must_use]
+    pub fn with_jacobian(mut self, jacobian: CollisionJacobian) -> Self {
+        self.jacobian = jacobian;
+        self
     }
 
     /// Value, and gradient + Gauss-Newton Hessian added into `lx` / `lxx` (12-D state).
@@ -372,7 +479,9 @@ impl CollisionCost {
         lxx: &mut nalgebra::DMatrix<f64>,
     ) -> f64 {
         let mut g = [0.0; 6];
-        let phi = self.maze.penalty(x.as_slice(), Some(&mut g));
+        let phi = self
+            .maze
+            .penalty_with(x.as_slice(), self.jacobian, Some(&mut g));
         let w = self.weight;
         for i in 0..6 {
             lx[i] += 2.0 * w * phi * g[i];
@@ -437,13 +546,24 @@ impl TerminalCost for MazeTerminalCost {
     }
 }
 
-/// Settings of the maze problem: the quadrotor task plus the collision weight.
+/// Settings of the maze problem: the quadrotor task, the collision weight, and which derivatives the
+/// solver sees.
+///
+/// [`MazeTask::default`] is the project's maze (exact derivatives); [`MazeTask::authors`] the authors'
+/// EXOTica problem, a fidelity mode for testing the paper's numbers (pair it with [`Maze::authors`]). The
+/// two derivative fields can be set apart to tell which part of the authors' formulation matters; values,
+/// rollouts, bounds and weights never change.
 #[derive(Debug, Clone)]
 pub struct MazeTask {
     /// Dynamics, horizon, bounds, effort and goal weights (the paper's, as in the obstacle-free problem).
     pub quadrotor: QuadrotorTask,
     /// Collision weight `rho` (the paper: 100), on every knot; the running one is multiplied by `dt`.
     pub collision_weight: f64,
+    /// The collision task's Jacobian (default exact).
+    pub collision_jacobian: CollisionJacobian,
+    /// The quadrotor's control Jacobian with EXOTica's halved yaw entries
+    /// ([`Quadrotor::with_exotica_control_jacobian`]; default false).
+    pub exotica_control_jacobian: bool,
 }
 
 impl Default for MazeTask {
@@ -451,12 +571,26 @@ impl Default for MazeTask {
         Self {
             quadrotor: QuadrotorTask::default(),
             collision_weight: 100.0,
+            collision_jacobian: CollisionJacobian::Exact,
+            exotica_control_jacobian: false,
+        }
+    }
+}
+
+impl MazeTask {
+    /// The authors' problem: EXOTica's coded collision Jacobian ([`CollisionJacobian::Exotica`]) and its
+    /// control Jacobian (halved yaw entries), otherwise [`MazeTask::default`].
+    pub fn authors() -> Self {
+        Self {
+            collision_jacobian: CollisionJacobian::Exotica,
+            exotica_control_jacobian: true,
+            ..Self::default()
         }
     }
 }
 
 /// The maze problem from `x0`: running `dt (|u|^2 + 100 phi^2)`, terminal `1000 |x_T - x*|^2 + 100 phi_T^2`,
-/// thrusts in `[0, 5]`, 49 knots, `dt = 0.05`.
+/// thrusts in `[0, 5]`, 49 knots, `dt = 0.05`; with the derivatives `task` asks for.
 ///
 /// # Errors
 /// [`DynamicsError`] for bad settings or a bad `x0`.
@@ -467,9 +601,15 @@ pub fn quadrotor_maze_problem(
 ) -> Result<Problem, DynamicsError> {
     let q = &task.quadrotor;
     let dt = q.params.dt;
+    let jacobian = task.collision_jacobian;
+    let mut quadrotor = Quadrotor::new(q.params)?;
+    if task.exotica_control_jacobian {
+        quadrotor = quadrotor.with_exotica_control_jacobian();
+    }
     let running = MazeRunningCost {
         effort: QuadraticRunningCost::effort(dt, 12, 4, q.control_weight, false)?,
-        collision: CollisionCost::new(Arc::clone(&maze), dt * task.collision_weight)?,
+        collision: CollisionCost::new(Arc::clone(&maze), dt * task.collision_weight)?
+            .with_jacobian(jacobian),
     };
     let terminal = MazeTerminalCost {
         goal: QuadraticTerminalCost::new(
@@ -477,10 +617,10 @@ pub fn quadrotor_maze_problem(
             DVector::from_row_slice(&q.goal),
             false,
         )?,
-        collision: CollisionCost::new(maze, task.collision_weight)?,
+        collision: CollisionCost::new(maze, task.collision_weight)?.with_jacobian(jacobian),
     };
     let model = RunningModel::new(
-        Arc::new(Quadrotor::new(q.params)?),
+        Arc::new(quadrotor),
         Arc::new(running),
         Some(ControlBounds::uniform(4, q.u_min, q.u_max)?),
     );

@@ -64,6 +64,7 @@ impl QuadrotorParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Quadrotor {
     p: QuadrotorParams,
+    exotica_yaw: bool,
 }
 
 impl Quadrotor {
@@ -87,7 +88,25 @@ impl Quadrotor {
                 why: "must be finite",
             });
         }
-        Ok(Self { p })
+        Ok(Self {
+            p,
+            exotica_yaw: false,
+        })
+    }
+
+    /// The same dynamics with the control Jacobian EXOTica's `QuadrotorDynamicsSolver::fu` codes, for the
+    /// authors' formulation of the maze: the yaw row's entries for rotors 1 and 2 are half the true
+    /// `km / Iz` (`km / (2 L^2 m 1.1)` where the model's `Iz` is `1.1 L^2 m`); rotors 3 and 4 and every other
+    /// entry are exact. The step itself is unchanged.
+    #[must_use]
+    pub fn with_exotica_control_jacobian(mut self) -> Self {
+        self.exotica_yaw = true;
+        self
+    }
+
+    /// Whether the control Jacobian has EXOTica's halved yaw entries.
+    pub fn has_exotica_control_jacobian(&self) -> bool {
+        self.exotica_yaw
     }
 
     /// The parameters.
@@ -222,10 +241,12 @@ impl Dynamics for Quadrotor {
                 fus[(6 + i) + 12 * r] = dt * kf * a[i] / m;
             }
         }
+        // EXOTica's fu halves the yaw entries of rotors 1 and 2 (the authors' formulation).
+        let yaw12 = if self.exotica_yaw { 0.5 } else { 1.0 };
         let torque_rows = [
             [l * kf / ix, -l * kf / ix, 0.0, 0.0],
             [l * kf / iy, 0.0, -l * kf / iy, 0.0],
-            [km / iz, -km / iz, km / iz, -km / iz],
+            [yaw12 * km / iz, -yaw12 * km / iz, km / iz, -km / iz],
         ];
         for (i, row) in torque_rows.iter().enumerate() {
             for (r, &v) in row.iter().enumerate() {

@@ -150,6 +150,9 @@ pub struct RunRecord {
     pub trace: Vec<(f64, f64)>,
     /// The (kept) solve stopped at the iteration limit.
     pub at_limit: bool,
+    /// Whether a knot of the (kept) solution collides ([`ProblemFamily::in_collision`]; `None` without
+    /// obstacles).
+    pub in_collision: Option<bool>,
 }
 
 /// All methods from one start.
@@ -365,6 +368,7 @@ fn solve_from(
         trace: obs.trace,
         prediction_seconds: 0.0,
         at_limit: s.reason == ocp_core::StopReason::MaxIterations,
+        in_collision: family.in_collision(&s),
     };
     Ok((record, s))
 }
@@ -736,6 +740,7 @@ mod tests {
             trace: Vec::new(),
             prediction_seconds: 0.0,
             at_limit: iterations >= 1000,
+            in_collision: None,
         }
     }
 

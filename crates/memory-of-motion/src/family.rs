@@ -104,6 +104,13 @@ pub trait ProblemFamily: Send + Sync + fmt::Debug {
         self.cold_guess(problem).map(Some)
     }
 
+    /// The solver settings the family's formulation prescribes, if any (default: none). Generation then
+    /// solves with them instead of Crocoddyl 3.2.1's, and `cargo xtask warmstart` evaluates with them
+    /// instead of the project's default; the authors' quadrotor maze gives EXOTica's BoxFDDP settings.
+    fn solver_params(&self) -> Option<boxfddp::SolverParams> {
+        None
+    }
+
     /// The family's generation defaults: solutions per start and attempts per start (default: 1 solution
     /// within 100 attempts; the other fields of [`crate::GenerationParams::default`]).
     fn generation_params(&self) -> crate::GenerationParams {
@@ -117,6 +124,13 @@ pub trait ProblemFamily: Send + Sync + fmt::Debug {
     /// authors, counts a final cost below 100.
     fn success(&self, problem: &Problem, solution: &Solution) -> bool {
         self.accept(problem, solution)
+    }
+
+    /// Whether any knot of a solution collides with an obstacle (`None`: a family without obstacles);
+    /// the evaluation records it to tell why a solve failed.
+    fn in_collision(&self, solution: &Solution) -> Option<bool> {
+        let _ = solution;
+        None
     }
 
     /// The success rules in words: `(success, strict)`.

@@ -138,8 +138,11 @@ pub(crate) fn solve_start(
     rng.set_stream(1 + index as u64);
     // Datasets are generated with Crocoddyl 3.2.1's solver, as the paper's were and as every dataset
     // of this project has been (a generation reproduces earlier files bit for bit); the project's
-    // default parameters serve warm-started solves (evaluation, `mom solve`).
-    let mut sp = SolverParams::crocoddyl(Variant::BoxFddp);
+    // default parameters serve warm-started solves (evaluation, `mom solve`). A family whose
+    // formulation prescribes its solver (the authors' maze: EXOTica's settings) gets those.
+    let mut sp = family
+        .solver_params()
+        .unwrap_or_else(|| SolverParams::crocoddyl(Variant::BoxFddp));
     sp.max_iter = params.max_iter;
     let mut solver = BoxFddp::new(sp.check()?);
     let mut solutions = Vec::new();

@@ -175,9 +175,18 @@ fn solve_to_dev_full_is_a_clear_error_not_a_panic() {
     assert!(err.contains("standard output"), "{err}");
 }
 
+/// The write end of a pipe whose read end is already closed: every write fails with a broken pipe. (The
+/// read end was once closed after the child started; a child that wrote its few bytes into the pipe's
+/// buffer first exited 0: a race the test lost under a faster solver.)
+fn closed_pipe() -> Stdio {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    Stdio::from(writer)
+}
+
 #[test]
 fn solve_into_a_closed_pipe_exits_quietly() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mom"))
+    let out = Command::new(env!("CARGO_BIN_EXE_mom"))
         .args([
             "solve",
             "--problem",
@@ -186,12 +195,10 @@ fn solve_into_a_closed_pipe_exits_quietly() {
             "0.1,0,0,0",
             "--json",
         ])
-        .stdout(Stdio::piped())
+        .stdout(closed_pipe())
         .stderr(Stdio::piped())
-        .spawn()
+        .output()
         .unwrap();
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(141), "{err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -614,15 +621,13 @@ fn cluster_refuses_repeated_dims_bad_ratio_trailing_bytes_and_huge_values() {
 /// Issue 15: `mom solve ... | head -c 10` panicked; like a closed pipe it ends quietly with 141.
 #[test]
 fn warmstart_into_a_closed_pipe_exits_quietly() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mom"))
+    let out = Command::new(env!("CARGO_BIN_EXE_mom"))
         .args(["warmstart", "--model", s(&trained_model())])
         .args(["--x0", "0,0,0,0", "--json"])
-        .stdout(Stdio::piped())
+        .stdout(closed_pipe())
         .stderr(Stdio::piped())
-        .spawn()
+        .output()
         .unwrap();
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(141), "{err}");
     assert!(!err.contains("panicked"), "{err}");

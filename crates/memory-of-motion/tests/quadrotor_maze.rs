@@ -88,3 +88,73 @@ fn generated_solutions_reach_the_goal_without_collision() {
         assert!(ds.controls_of(i).iter().all(|&u| u <= 5.1));
     }
 }
+
+/// The authors' formulation is a recorded setting: datasets generated under it say so and rebuild it;
+/// datasets of the project's maze record nothing new (their bytes are unchanged).
+#[test]
+fn the_authors_formulation_is_recorded_and_rebuilt_from_a_dataset() {
+    use memory_of_motion::Registry;
+    use memory_of_motion::families::{Formulation, authors_solver_params};
+    let exact = QuadrotorMazeFamily::default();
+    assert!(!exact.settings().unwrap().contains("formulation"));
+    assert!(exact.solver_params().is_none());
+    let authors = QuadrotorMazeFamily::authors();
+    let settings = authors.settings().unwrap();
+    assert!(
+        settings.contains("\"formulation\":\"authors\""),
+        "{settings}"
+    );
+    assert_eq!(authors.solver_params(), Some(authors_solver_params()));
+    assert!(authors.description().contains("authors' formulation"));
+    assert_eq!(
+        authors.maze.attitude(),
+        dynamics::AttitudeConvention::Zyx,
+        "the authors' body is posed by the floating base's RPY joints"
+    );
+    assert_eq!(
+        authors.task.collision_jacobian,
+        dynamics::CollisionJacobian::Exotica
+    );
+    assert!(authors.task.exotica_control_jacobian);
+    // Switching back gives the project's maze again.
+    let back = QuadrotorMazeFamily::authors().with_formulation(Formulation::Exact);
+    assert_eq!(back.settings().unwrap(), exact.settings().unwrap());
+    assert_eq!(
+        back.task.collision_jacobian,
+        dynamics::CollisionJacobian::Exact
+    );
+
+    let params = GenerationParams {
+        n_starts: 3,
+        solutions_per_start: 1,
+        max_attempts_per_start: 1,
+        max_iter: 1000,
+        seed: 5,
+        threads: 1,
+    };
+    let ds = generate(&authors, &params, &NoProgress).unwrap();
+    assert_eq!(ds.family_settings, settings);
+    let rebuilt = Registry::builtin().family_of(&ds).unwrap();
+    assert_eq!(rebuilt.settings().unwrap(), settings);
+    assert_eq!(rebuilt.solver_params(), Some(authors_solver_params()));
+    // An unknown formulation is a clear error.
+    let bad = settings.replace("\"authors\"", "\"exotic\"");
+    let err = Registry::builtin()
+        .build("quadrotor-maze", &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("exotic"), "{err}");
+}
+
+/// EXOTica's BoxFDDP settings of the authors' `quadrotor_maze.xml`.
+#[test]
+fn the_authors_solver_settings_are_exoticas() {
+    let p = memory_of_motion::families::authors_solver_params();
+    assert_eq!(p.init_reg, Some(0.1));
+    assert_eq!(p.alphas.len(), 11);
+    assert_eq!(p.alphas[0], 1.0);
+    assert!((p.alphas[10] - 1e-3).abs() < 1e-15);
+    assert!((p.alphas[1] - 10f64.powf(-0.3)).abs() < 1e-15);
+    assert_eq!((p.th_stop, p.th_grad, p.max_iter), (1e-5, 1e-5, 1000));
+    assert!(p.check().is_ok());
+}

@@ -14,7 +14,9 @@ mod quadrotor_maze;
 pub use crocoddyl_cartpole::CrocoddylCartpoleFamily;
 pub use paper_cartpole::CartpoleFamily;
 pub use paper_quadrotor::PaperQuadrotorFamily;
-pub use quadrotor_maze::{QuadrotorMazeFamily, QuadrotorMazeSettings};
+pub use quadrotor_maze::{
+    Formulation, QuadrotorMazeFamily, QuadrotorMazeSettings, authors_solver_params,
+};
 
 use crate::MomError;
 

@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use boxfddp::{SolverParams, Variant};
 use dynamics::{Maze, MazeTask, quadrotor_maze_problem};
 use homology_cluster::ClusterOptions;
 use ocp_core::nalgebra::DVector;
@@ -19,6 +20,42 @@ use crate::{MomError, ProblemFamily};
 pub const MAZE_SUCCESS_COST: f64 = 100.0;
 /// Trajectories kept for the persistent homology by default (every s-th so that about this many remain).
 const FILTRATION_TRAJECTORIES: usize = 100;
+
+/// Which formulation of the maze a family solves (recorded in datasets as `"formulation"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Formulation {
+    /// The project's: exact derivatives, the project's solver settings (the default).
+    #[default]
+    Exact,
+    /// The authors' EXOTica problem, a fidelity mode for testing the paper's numbers, never the default:
+    /// the collision task's coded Jacobian, EXOTica's control Jacobian (halved yaw entries), the body
+    /// posed by the floating base's RPY joints ([`MazeTask::authors`], [`Maze::authors`]), and EXOTica's BoxFDDP settings of the paper's `quadrotor_maze.xml`
+    /// ([`authors_solver_params`]).
+    Authors,
+}
+
+impl Formulation {
+    fn is_exact(&self) -> bool {
+        *self == Self::Exact
+    }
+}
+
+/// EXOTica's BoxFDDP as the paper's `quadrotor_maze.xml` configured it: regularisation from 0.1
+/// (`RegularizationRate`), line-search steps `10^linspace(0, -3, 11)`, stopping when the squared norm of the
+/// free control gradients falls below 1e-5 (`GradientToleranceConvergenceThreshold`) or the expected
+/// improvement below 1e-5 (`GradientTolerance`), at most 1000 iterations; the regularisation schedule
+/// (x10 / ÷10 after steps <= 0.01 / > 0.5) and step acceptance (0.1 descent, 2 ascent) are EXOTica's
+/// defaults, which are Crocoddyl's. Not reproduced: EXOTica also adds the regularisation inside its box QP.
+pub fn authors_solver_params() -> SolverParams {
+    let mut p = SolverParams::crocoddyl(Variant::BoxFddp);
+    p.init_reg = Some(0.1);
+    p.alphas = (0..11).map(|i| 10f64.powf(-0.3 * f64::from(i))).collect();
+    p.th_stop = 1e-5;
+    p.th_grad = 1e-5;
+    p.max_iter = 1000;
+    p
+}
 
 /// The settings of [`QuadrotorMazeFamily`] that datasets record (the maze and the OCP are the paper's).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -46,6 +83,9 @@ pub struct QuadrotorMazeSettings {
     pub max_thrust: f64,
     /// Goal tolerance of a kept solution (m).
     pub goal_tolerance: f64,
+    /// The formulation (default: the project's exact one; recorded only when not).
+    #[serde(skip_serializing_if = "Formulation::is_exact")]
+    pub formulation: Formulation,
 }
 
 impl Default for QuadrotorMazeSettings {
@@ -78,6 +118,9 @@ pub struct QuadrotorMazeFamily {
     /// ... the final position is within this distance of the goal (m) ...
     pub goal_tolerance: f64,
     // ... and no knot collides.
+    /// The formulation (the maze and the task must match it: [`QuadrotorMazeFamily::authors`] builds the
+    /// authors').
+    pub formulation: Formulation,
 }
 
 impl Default for QuadrotorMazeFamily {
@@ -91,11 +134,35 @@ impl Default for QuadrotorMazeFamily {
             control_noise_std: 0.01,
             max_thrust: 5.1,
             goal_tolerance: 0.02,
+            formulation: Formulation::Exact,
         }
     }
 }
 
 impl QuadrotorMazeFamily {
+    /// The maze as the authors solved it ([`Formulation::Authors`]), a fidelity mode: the same starts,
+    /// planner, acceptance and success rules as [`QuadrotorMazeFamily::default`].
+    pub fn authors() -> Self {
+        Self::default().with_formulation(Formulation::Authors)
+    }
+
+    /// The same family under another formulation (its maze and task switched with it).
+    #[must_use]
+    pub fn with_formulation(mut self, formulation: Formulation) -> Self {
+        self.formulation = formulation;
+        let (maze, task) = match formulation {
+            Formulation::Exact => (Maze::paper(), MazeTask::default()),
+            Formulation::Authors => (Maze::authors(), MazeTask::authors()),
+        };
+        self.maze = Arc::new(maze);
+        self.task = MazeTask {
+            quadrotor: self.task.quadrotor.clone(),
+            collision_weight: self.task.collision_weight,
+            ..task
+        };
+        self
+    }
+
     /// The paper's maze and OCP with recorded settings.
     ///
     /// # Errors
@@ -130,7 +197,7 @@ impl QuadrotorMazeFamily {
             control_noise_std: s.control_noise_std,
             max_thrust: s.max_thrust,
             goal_tolerance: s.goal_tolerance,
-            ..Self::default()
+            ..Self::default().with_formulation(s.formulation)
         })
     }
 
@@ -148,6 +215,7 @@ impl QuadrotorMazeFamily {
             control_noise_std: self.control_noise_std,
             max_thrust: self.max_thrust,
             goal_tolerance: self.goal_tolerance,
+            formulation: self.formulation,
         }
     }
 
@@ -250,7 +318,12 @@ impl ProblemFamily for QuadrotorMazeFamily {
 
     fn description(&self) -> String {
         format!(
-            "paper quadrotor maze; starts uniform in {:?}..{:?} (resampled while colliding); RRT-Connect guess with hover thrust + N(0, {}^2); kept when max thrust <= {}, final position within {} m of the goal and no knot collides",
+            "paper quadrotor maze{}; starts uniform in {:?}..{:?} (resampled while colliding); RRT-Connect guess with hover thrust + N(0, {}^2); kept when max thrust <= {}, final position within {} m of the goal and no knot collides",
+            match self.formulation {
+                Formulation::Exact => "",
+                Formulation::Authors =>
+                    " in the authors' formulation (EXOTica's collision and control Jacobians and solver settings)",
+            },
             self.start_lower,
             self.start_upper,
             self.control_noise_std,
@@ -311,6 +384,17 @@ impl ProblemFamily for QuadrotorMazeFamily {
             .iter()
             .all(|u| u.iter().all(|&v| v <= self.max_thrust));
         reached && thrust_ok && !self.trajectory_collides(xs)
+    }
+
+    fn solver_params(&self) -> Option<SolverParams> {
+        match self.formulation {
+            Formulation::Exact => None,
+            Formulation::Authors => Some(authors_solver_params()),
+        }
+    }
+
+    fn in_collision(&self, solution: &Solution) -> Option<bool> {
+        Some(self.trajectory_collides(&solution.trajectory.xs))
     }
 
     /// One attempt per start (one planned guess), as the authors.
