@@ -19,9 +19,8 @@ pub(crate) fn bad_input(message: impl std::fmt::Display) -> PyErr {
 pub(crate) fn ripser(e: ripser_rs::RipserError) -> PyErr {
     match e {
         ripser_rs::RipserError::MemoryCap { .. }
-        | ripser_rs::RipserError::ReductionMemoryCap { .. } => {
-            PyMemoryError::new_err(e.to_string())
-        }
+        | ripser_rs::RipserError::ReductionMemoryCap { .. }
+        | ripser_rs::RipserError::Allocation { .. } => PyMemoryError::new_err(e.to_string()),
         e => bad_input(e),
     }
 }

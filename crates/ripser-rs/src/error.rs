@@ -78,4 +78,18 @@ pub enum RipserError {
     /// The rayon thread pool could not be built.
     #[error("thread pool: {0}")]
     ThreadPool(String),
+    /// The system refused memory the input needs before any work: a sparse input's vertex count is its
+    /// largest vertex index + 1, so a few bytes can name 2^32 vertices, each of which costs memory (a
+    /// neighbour list, a row of the binomial table, a union-find entry, a dimension-0 bar). Raised instead
+    /// of aborting when [`crate::RipsOptions::memory_cap_bytes`] lets such an input through.
+    #[error(
+        "the system refused {bytes} bytes for {what}; a sparse input's vertex count is its largest \
+         vertex index + 1: renumber the vertices from 0"
+    )]
+    Allocation {
+        /// The refused size.
+        bytes: u64,
+        /// What they were for (e.g. `4294967296 vertices`).
+        what: String,
+    },
 }

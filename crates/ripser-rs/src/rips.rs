@@ -365,7 +365,7 @@ fn run_sparse<V: Value>(
     if opts.collapse {
         if n > u32::MAX as usize {
             return Err(RipserError::Shape(
-                "edge collapse supports at most 2^32 vertices".into(),
+                "edge collapse supports fewer than 2^32 vertices".into(),
             ));
         }
         let kept: Vec<(u32, u32, V)> = edges
@@ -381,6 +381,7 @@ fn run_sparse<V: Value>(
             (kept.len() as u64 * 16 + n as u64 * 80).saturating_add(bits),
         )?;
         drop(edges);
+        reserve_per_vertex(n, opts.max_dim)?;
         let kept = collapse_edges(n, kept, opts.collapse_threads)?;
         let graph =
             SparseGraph::from_edges(n, kept.iter().map(|&(i, j, d)| (i as usize, j as usize, d)));
@@ -396,9 +397,28 @@ fn run_sparse<V: Value>(
             opts,
             edges.len() as u64 * 32 + n as u64 * 80,
         )?;
+        reserve_per_vertex(n, opts.max_dim)?;
         let graph = SparseGraph::from_edges(n, edges);
         run_complex(graph, thr, opts, 0)
     }
+}
+
+/// Asks the system for the memory every vertex of a sparse input costs (its neighbour list, its row of the
+/// binomial table up to `max_dim + 2` vertices, its union-find entry and its dimension-0 bar) in one
+/// reservation, released at once: a sparse input names its vertex count apart from its size, and a count the
+/// system cannot hold is then an error rather than an abort at the first allocation. (The memory cap is the
+/// first line; this one catches a cap raised beyond what the system gives.)
+fn reserve_per_vertex(n: usize, max_dim: usize) -> Result<(), RipserError> {
+    let per_vertex = std::mem::size_of::<Vec<(usize, f64)>>() + 8 * (max_dim + 3) + 16 + 16;
+    let refused = |bytes: u64| RipserError::Allocation {
+        bytes,
+        what: format!("{n} vertices"),
+    };
+    let bytes = n.checked_mul(per_vertex).ok_or_else(|| refused(u64::MAX))?;
+    let mut probe: Vec<u8> = Vec::new();
+    probe
+        .try_reserve_exact(bytes)
+        .map_err(|_| refused(bytes as u64))
 }
 
 fn check_memory(n: usize, m: usize, opts: &CheckedOptions, base: u64) -> Result<(), RipserError> {

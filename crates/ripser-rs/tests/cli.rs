@@ -139,3 +139,29 @@ fn stdout_to_dev_full_says_why_on_stderr() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("cannot write standard output"), "{err}");
 }
+
+/// Issue 15: `0 4294967295 1.0` names 2^32 vertices; with the default cap it is refused by the estimate,
+/// with a cap raised beyond the system's memory it aborted (signal 6) at the first allocation: now exit 1
+/// with the reason. (Needs a machine that cannot reserve the 378 GB those vertices cost.)
+#[test]
+fn sparse_index_near_2_pow_32_fails_cleanly_with_any_cap() {
+    for cap in [None, Some("100000000")] {
+        let mut args = vec!["--format", "sparse"];
+        if let Some(c) = cap {
+            args.extend(["--memory-cap-mb", c]);
+        }
+        let (code, _, err) = run(&args, b"0 4294967295 1.0\n");
+        assert_eq!(code, 1, "{err}");
+        assert!(
+            !err.contains("panicked") && !err.contains("memory allocation"),
+            "{err}"
+        );
+        assert!(
+            err.contains("exceeds the cap") || err.contains("vertex index + 1"),
+            "{err}"
+        );
+    }
+    let (code, _, err) = run(&["--format", "sparse"], b"0 4294967296 1.0\n");
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("line 1") && err.contains("too large"), "{err}");
+}

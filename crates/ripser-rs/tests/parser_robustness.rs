@@ -48,3 +48,26 @@ proptest! {
         exercise(s.as_bytes(), dim);
     }
 }
+
+/// Issue 15: a sparse input names its vertex count (largest index + 1) apart from its size; with the memory
+/// cap raised past what the system gives, 2^44 vertices were an abort at the first allocation ("memory
+/// allocation of ... bytes failed"), now an error naming the vertex count. (2^44 vertices need more than any
+/// address space, so no machine runs this for real.)
+#[test]
+fn sparse_vertex_count_beyond_memory_is_an_error_not_an_abort() {
+    use ripser_rs::{RipsInput, RipsOptions, RipserError, rips};
+    let n = 1usize << 44;
+    let edges = [(0usize, n - 1, 1.0f64)];
+    for max_dim in [0, 1] {
+        let opts = RipsOptions::new()
+            .max_dim(max_dim)
+            .memory_cap_bytes(u64::MAX);
+        let err = rips(&RipsInput::SparseF64 { n, edges: &edges }, &opts).unwrap_err();
+        match &err {
+            RipserError::Allocation { what, .. } => {
+                assert!(what.contains(&n.to_string()), "{err}")
+            }
+            other => panic!("{other}"),
+        }
+    }
+}
