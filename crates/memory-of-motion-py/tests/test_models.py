@@ -62,10 +62,13 @@ def test_solve_cold_and_warm(cartpole_memory):
     assert cold["converged"] and cold["iterations"] > 1
     assert cold["xs"].shape == xs[0].shape and cold["us"].shape == us[0].shape
     np.testing.assert_array_equal(cold["xs"][0], x0s[0])
-    # From its own solution the solver has nothing left to do.
+    # From its own solution the solver converges again at once, never to a higher cost. (The project's
+    # default stops once the squared control gradient is below 5e-5, so a restart may still polish the
+    # cost in its sixth digit: 4.1726645 -> 4.1726514 on this start.)
     warm = mom.solve("paper-cartpole", x0s[0], cold["xs"], cold["us"])
     assert warm["converged"] and warm["iterations"] < cold["iterations"]
-    assert warm["cost"] == pytest.approx(cold["cost"], rel=1e-6)
+    assert warm["cost"] <= cold["cost"] * (1 + 1e-12)
+    assert (cold["cost"] - warm["cost"]) / cold["cost"] < 1e-5
     for solver in ("fddp", "boxddp", "ddp"):
         assert mom.solve("paper-cartpole", x0s[0], solver=solver, max_iter=500)["iterations"] >= 1
 
