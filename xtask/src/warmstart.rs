@@ -341,7 +341,7 @@ pub fn run(flags: &Flags) -> Result<()> {
         &EvaluationOptions {
             methods: croc_methods.clone(),
             record_traces: false,
-            solver: boxfddp::SolverParams::crocoddyl(boxfddp::Variant::BoxFddp),
+            solver: boxfddp::SolverParams::crocoddyl(boxfddp::DdpVariant::BoxFddp),
             ..opts.clone()
         },
         &NoProgress,

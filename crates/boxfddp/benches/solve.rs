@@ -6,7 +6,7 @@
 
 #![allow(missing_docs, clippy::print_stdout)]
 
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use criterion::{Criterion, criterion_group, criterion_main};
 use dynamics::{CartpoleTask, QuadrotorTask, paper_cartpole_problem, paper_quadrotor_problem};
 use ocp_core::nalgebra::DVector;
@@ -51,7 +51,11 @@ fn cases(
 
 fn bench_problem(c: &mut Criterion, name: &str, cases: &[(String, Problem, InitialGuess)]) {
     // Crocoddyl's parameters: the iterations of the oracle files (Crocoddyl's), so time per iteration compares.
-    let mut solver = BoxFddp::new(SolverParams::crocoddyl(Variant::BoxFddp).check().unwrap());
+    let mut solver = DdpSolver::new(
+        SolverParams::crocoddyl(DdpVariant::BoxFddp)
+            .check()
+            .unwrap(),
+    );
     let iterations: usize = cases
         .iter()
         .map(|(_, p, g)| solver.solve(p, g, &mut NoObserver).unwrap().iterations)

@@ -22,7 +22,7 @@
 use std::io::{BufRead, Write};
 use std::time::Instant;
 
-use boxfddp::{BoxFddp, Variant};
+use boxfddp::{DdpSolver, DdpVariant};
 use dynamics::{
     CartpoleTask, Maze, MazeTask, QuadrotorTask, paper_cartpole_problem, paper_quadrotor_problem,
     quadrotor_maze_problem,
@@ -71,12 +71,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     // Crocoddyl 3.2.1's parameters: the same iterates as Crocoddyl's, so the time per iteration compares.
     let mut params = match args.get(4).map_or("crocoddyl", String::as_str) {
-        "crocoddyl" => boxfddp::SolverParams::crocoddyl(Variant::BoxFddp),
-        "default" => boxfddp::SolverParams::new(Variant::BoxFddp),
+        "crocoddyl" => boxfddp::SolverParams::crocoddyl(DdpVariant::BoxFddp),
+        "default" => boxfddp::SolverParams::new(DdpVariant::BoxFddp),
         other => return Err(format!("unknown parameters {other}").into()),
     };
     params.max_iter = max_iter;
-    let mut solver = BoxFddp::new(params.clone().check()?);
+    let mut solver = DdpSolver::new(params.clone().check()?);
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     for (i, line) in std::io::stdin().lock().lines().enumerate() {

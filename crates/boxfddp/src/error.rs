@@ -20,16 +20,4 @@ pub enum BoxFddpError {
     /// The initial guess does not fit the problem.
     #[error("invalid initial guess: {0}")]
     Guess(#[from] ocp_core::OcpError),
-    /// The problem has a knot whose control dimension differs from the first knot's.
-    #[error(
-        "knot {knot} has {got} controls but the first knot has {expected}: the box-QP is sized once"
-    )]
-    NonUniformControls {
-        /// The knot.
-        knot: usize,
-        /// Controls at knot 0.
-        expected: usize,
-        /// Controls at this knot.
-        got: usize,
-    },
 }

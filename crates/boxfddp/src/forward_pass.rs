@@ -4,7 +4,7 @@
 use ocp_core::Problem;
 
 use crate::workspace::{Workspace, is_bad};
-use crate::{Variant, dense};
+use crate::{DdpVariant, dense};
 
 /// A trial produced NaN, infinity or values >= 1e30.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,7 +16,7 @@ pub(crate) struct ForwardFailure;
 /// Compiled twice (AVX2 and portable; the same operations, so the same result), chosen at run time.
 pub(crate) fn forward_pass(
     problem: &Problem,
-    variant: Variant,
+    variant: DdpVariant,
     ws: &mut Workspace,
     alpha: f64,
     is_feasible: bool,
@@ -35,7 +35,7 @@ pub(crate) fn forward_pass(
 #[target_feature(enable = "avx2")]
 fn forward_pass_avx2(
     problem: &Problem,
-    variant: Variant,
+    variant: DdpVariant,
     ws: &mut Workspace,
     alpha: f64,
     is_feasible: bool,
@@ -46,7 +46,7 @@ fn forward_pass_avx2(
 #[inline(always)]
 fn forward_pass_impl(
     problem: &Problem,
-    variant: Variant,
+    variant: DdpVariant,
     ws: &mut Workspace,
     alpha: f64,
     is_feasible: bool,
@@ -106,9 +106,9 @@ fn forward_pass_impl(
     }
     // Terminal node. BoxDDP keeps the terminal gap on partial steps while infeasible (Crocoddyl's quirk).
     let terminal_gapped = match variant {
-        Variant::Fddp | Variant::BoxFddp => gapped,
-        Variant::BoxDdp => !is_feasible && alpha != 1.0,
-        Variant::Ddp => false,
+        DdpVariant::Fddp | DdpVariant::BoxFddp => gapped,
+        DdpVariant::BoxDdp => !is_feasible && alpha != 1.0,
+        DdpVariant::Ddp => false,
     };
     {
         let prev = ws.xnext[horizon - 1].as_slice();

@@ -1,6 +1,7 @@
 //! # boxfddp: DDP, FDDP, BoxDDP and BoxFDDP with Crocoddyl 3.x semantics
 //!
-//! Scope: trajectory optimisation of [`ocp_core::Problem`]s by the DDP family, reproducing Crocoddyl 3.2.1's
+//! Scope: trajectory optimisation of [`ocp_core::Problem`]s by the DDP family ([`DdpSolver`], the member
+//! chosen by [`DdpVariant`]), reproducing Crocoddyl 3.2.1's
 //! `SolverDDP`, `SolverFDDP`, `SolverBoxDDP` and `SolverBoxFDDP` step for step (iteration counts and costs
 //! match Crocoddyl's to ~1e-9 on the project's oracle problems):
 //!
@@ -13,7 +14,7 @@
 //! - warm starts from states and controls, infeasible ones included ([`ocp_core::InitialGuess`]).
 //!
 //! That is [`SolverParams::crocoddyl`]. The project's default, [`SolverParams::new`] (and
-//! [`BoxFddp::with_defaults`]), adds for the box variants what keeps warm-started solves from crawling near
+//! [`DdpSolver::with_defaults`]), adds for the box variants what keeps warm-started solves from crawling near
 //! active bounds: feedback only for controls away from their bounds, the guess's controls projected into them,
 //! the box QP while infeasible and more regularisation after partial steps; an optional stationarity (KKT) test
 //! ([`StationarityTest`]) stops at first-order optimal iterates. `docs/solver.md` and `docs/warmstart.md` give
@@ -23,7 +24,7 @@
 //! workspace allocated at the first solve, so iterations allocate nothing.
 //!
 //! ```
-//! use boxfddp::{BoxFddp, SolverParams, Variant};
+//! use boxfddp::{DdpSolver, SolverParams, DdpVariant};
 //! use dynamics::{CartpoleTask, paper_cartpole_problem};
 //! use ocp_core::{InitialGuess, Recorder, Solver, nalgebra::DVector};
 //!
@@ -31,8 +32,8 @@
 //! let x0 = DVector::from_row_slice(&[-0.5453279550656607, -1.1513413075988739, 1.1894618293309365, 0.5537203787921494]);
 //! let problem = paper_cartpole_problem(x0, &CartpoleTask::default())?;
 //! let guess = InitialGuess::cold(&problem, &DVector::zeros(1))?;
-//! // Crocoddyl 3.2.1's BoxFDDP exactly (BoxFddp::with_defaults gives the project's default instead).
-//! let mut solver = BoxFddp::new(SolverParams::crocoddyl(Variant::BoxFddp).check()?);
+//! // Crocoddyl 3.2.1's BoxFDDP exactly (DdpSolver::with_defaults gives the project's default instead).
+//! let mut solver = DdpSolver::new(SolverParams::crocoddyl(DdpVariant::BoxFddp).check()?);
 //! let mut history = Recorder::default();
 //! let solution = solver.solve(&problem, &guess, &mut history)?;
 //! assert!(solution.converged);
@@ -56,5 +57,13 @@ mod workspace;
 
 pub use box_qp::{BoxQp, BoxQpFailure};
 pub use error::BoxFddpError;
-pub use params::{BoxQpParams, SolverParams, StationarityTest, ValidParams, Variant, halvings};
-pub use solver::BoxFddp;
+pub use params::{BoxQpParams, DdpVariant, SolverParams, StationarityTest, ValidParams};
+pub use solver::DdpSolver;
+
+/// The solver's former name (it serves DDP, FDDP, BoxDDP and BoxFDDP alike, as [`DdpVariant`] chooses).
+#[deprecated(note = "renamed `DdpSolver`")]
+pub type BoxFddp = DdpSolver;
+
+/// The variant enum's former name.
+#[deprecated(note = "renamed `DdpVariant`")]
+pub type Variant = DdpVariant;

@@ -4,7 +4,7 @@ use crate::BoxFddpError;
 
 /// Which member of the family runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Variant {
+pub enum DdpVariant {
     /// Classic DDP: single shooting, every trial is a rollout from `x0`.
     Ddp,
     /// Feasibility-driven DDP: multiple shooting, gaps closed gradually.
@@ -15,7 +15,7 @@ pub enum Variant {
     BoxFddp,
 }
 
-impl Variant {
+impl DdpVariant {
     /// Whether the variant handles control bounds.
     pub fn is_box(self) -> bool {
         matches!(self, Self::BoxDdp | Self::BoxFddp)
@@ -73,7 +73,7 @@ impl Default for BoxQpParams {
 }
 
 /// `1, 1/2, ..., 2^-(n-1)`.
-pub fn halvings(n: usize) -> Vec<f64> {
+pub(crate) fn halvings(n: usize) -> Vec<f64> {
     (0..n).map(|i| 1.0 / 2f64.powi(i as i32)).collect()
 }
 
@@ -103,7 +103,7 @@ pub struct StationarityTest {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverParams {
     /// The variant.
-    pub variant: Variant,
+    pub variant: DdpVariant,
     /// Maximum iterations (the `mom` CLI uses 1000; Crocoddyl's `solve()` default is 100).
     pub max_iter: usize,
     /// Stopping threshold on `|d1 + d2/2|` (1e-9 for DDP/FDDP, 5e-5 for the box variants).
@@ -166,7 +166,7 @@ impl SolverParams {
     /// clamped into the bounds (`project_guess`), the box QP also while infeasible
     /// (`box_qp_when_infeasible`) and more regularisation after every partial step (`th_stepinc = 0.5`).
     /// Without bounds (DDP, FDDP) it is Crocoddyl's.
-    pub fn new(variant: Variant) -> Self {
+    pub fn new(variant: DdpVariant) -> Self {
         let croc = Self::crocoddyl(variant);
         if !variant.is_box() {
             return croc;
@@ -182,7 +182,7 @@ impl SolverParams {
 
     /// Crocoddyl 3.2.1's `SolverDDP`/`SolverFDDP`/`SolverBoxDDP`/`SolverBoxFDDP` exactly (what the oracle
     /// tests check), with `max_iter = 1000`.
-    pub fn crocoddyl(variant: Variant) -> Self {
+    pub fn crocoddyl(variant: DdpVariant) -> Self {
         Self {
             variant,
             max_iter: 1000,
@@ -288,7 +288,7 @@ pub struct ValidParams(SolverParams);
 impl ValidParams {
     /// The project's defaults for `variant` ([`SolverParams::new`]), valid by construction (a test checks
     /// each variant's, and Crocoddyl's, against [`SolverParams::check`]).
-    pub fn defaults(variant: Variant) -> Self {
+    pub fn defaults(variant: DdpVariant) -> Self {
         Self(SolverParams::new(variant))
     }
 
@@ -312,10 +312,10 @@ mod tests {
     #[test]
     fn the_defaults_of_every_variant_pass_the_check() {
         for v in [
-            Variant::Ddp,
-            Variant::Fddp,
-            Variant::BoxDdp,
-            Variant::BoxFddp,
+            DdpVariant::Ddp,
+            DdpVariant::Fddp,
+            DdpVariant::BoxDdp,
+            DdpVariant::BoxFddp,
         ] {
             assert_eq!(SolverParams::new(v).check(), Ok(ValidParams::defaults(v)));
             assert!(SolverParams::crocoddyl(v).check().is_ok());

@@ -9,14 +9,14 @@ use crate::dense::{self, dot};
 use crate::forward_pass::forward_pass;
 use crate::kkt::projected_gradient;
 use crate::workspace::Workspace;
-use crate::{BoxFddpError, BoxQp, SolverParams, ValidParams, Variant};
+use crate::{BoxFddpError, BoxQp, DdpVariant, SolverParams, ValidParams};
 
 /// The DDP family's solver: DDP, FDDP, BoxDDP or BoxFDDP, chosen by [`SolverParams::variant`].
 ///
 /// Its workspace is allocated on the first solve and reused by later solves of problems of the same shape,
 /// so repeated solves (dataset generation, warm-start benchmarks) allocate only their returned solution.
 #[derive(Debug, Clone)]
-pub struct BoxFddp {
+pub struct DdpSolver {
     params: ValidParams,
     ws: Option<Workspace>,
 }
@@ -32,15 +32,15 @@ struct Improvement {
     d2: f64,
 }
 
-impl BoxFddp {
+impl DdpSolver {
     /// A solver with checked parameters.
     pub fn new(params: ValidParams) -> Self {
         Self { params, ws: None }
     }
 
     /// A solver of `variant` with the project's default parameters ([`SolverParams::new`], `max_iter =
-    /// 1000`); `BoxFddp::new(SolverParams::crocoddyl(variant).check()?)` is Crocoddyl 3.2.1's solver.
-    pub fn with_defaults(variant: Variant) -> Self {
+    /// 1000`); `DdpSolver::new(SolverParams::crocoddyl(variant).check()?)` is Crocoddyl 3.2.1's solver.
+    pub fn with_defaults(variant: DdpVariant) -> Self {
         Self::new(ValidParams::defaults(variant))
     }
 
@@ -51,15 +51,7 @@ impl BoxFddp {
 
     fn workspace(&mut self, problem: &Problem) -> Result<Workspace, BoxFddpError> {
         let (horizon, nx, nu) = (problem.horizon(), problem.nx(), problem.nu());
-        for (knot, m) in problem.running().iter().enumerate() {
-            if m.dynamics.nu() != nu {
-                return Err(BoxFddpError::NonUniformControls {
-                    knot,
-                    expected: nu,
-                    got: m.dynamics.nu(),
-                });
-            }
-        }
+        // Every knot has `nu` controls: `Problem::new` refuses anything else.
         match self.ws.take() {
             Some(ws) if ws.fits(horizon, nx, nu) => Ok(ws),
             _ => Ok(Workspace::new(
@@ -72,7 +64,7 @@ impl BoxFddp {
     }
 }
 
-impl Solver for BoxFddp {
+impl Solver for DdpSolver {
     type Error = BoxFddpError;
 
     fn solve(

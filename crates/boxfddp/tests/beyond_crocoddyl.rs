@@ -1,7 +1,7 @@
 //! What the project's solver adds to Crocoddyl 3.2.1's: the stationarity test, the projection of the guess,
 //! interior feedback and the box QP while infeasible (`SolverParams::new`), against the paper's problems.
 
-use boxfddp::{BoxFddp, SolverParams, StationarityTest, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams, StationarityTest};
 use dynamics::{QuadrotorTask, paper_quadrotor_problem};
 use ocp_core::nalgebra::DVector;
 use ocp_core::{InitialGuess, Recorder, Solver, StopReason};
@@ -35,7 +35,7 @@ fn quadrotor_cases() -> Vec<(ocp_core::Problem, InitialGuess, f64)> {
 #[test]
 fn the_default_reaches_crocoddyls_optima_on_the_paper_quadrotor() {
     for (i, (problem, guess, want)) in quadrotor_cases().into_iter().enumerate() {
-        let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+        let mut solver = DdpSolver::with_defaults(DdpVariant::BoxFddp);
         let s = solver
             .solve(&problem, &guess, &mut ocp_core::NoObserver)
             .unwrap();
@@ -55,7 +55,11 @@ fn the_default_reaches_crocoddyls_optima_on_the_paper_quadrotor() {
 fn the_stationarity_test_stops_at_a_kkt_point_and_reports_it() {
     let (problem, guess, _) = quadrotor_cases().swap_remove(0);
     // First Crocoddyl's solve, then the stationarity test from its solution: it holds there at once.
-    let mut croc = BoxFddp::new(SolverParams::crocoddyl(Variant::BoxFddp).check().unwrap());
+    let mut croc = DdpSolver::new(
+        SolverParams::crocoddyl(DdpVariant::BoxFddp)
+            .check()
+            .unwrap(),
+    );
     let s = croc
         .solve(&problem, &guess, &mut ocp_core::NoObserver)
         .unwrap();
@@ -72,11 +76,11 @@ fn the_stationarity_test_stops_at_a_kkt_point_and_reports_it() {
             gradient_tol: f64::MIN_POSITIVE,
             gap_tol: f64::MIN_POSITIVE,
         }),
-        ..SolverParams::crocoddyl(Variant::BoxFddp)
+        ..SolverParams::crocoddyl(DdpVariant::BoxFddp)
     };
     probe.max_iter = 1;
     let mut rec = Recorder::default();
-    BoxFddp::new(probe.check().unwrap())
+    DdpSolver::new(probe.check().unwrap())
         .solve(&problem, &at_solution, &mut rec)
         .unwrap();
     let at = rec.history[0].stationarity;
@@ -87,9 +91,9 @@ fn the_stationarity_test_stops_at_a_kkt_point_and_reports_it() {
             gradient_tol: 1.000001 * at,
             gap_tol: 1e-9,
         }),
-        ..SolverParams::crocoddyl(Variant::BoxFddp)
+        ..SolverParams::crocoddyl(DdpVariant::BoxFddp)
     };
-    let mut solver = BoxFddp::new(params.check().unwrap());
+    let mut solver = DdpSolver::new(params.check().unwrap());
     let again = solver
         .solve(&problem, &at_solution, &mut ocp_core::NoObserver)
         .unwrap();
@@ -102,9 +106,9 @@ fn the_stationarity_test_stops_at_a_kkt_point_and_reports_it() {
             gradient_tol: 1e-12,
             gap_tol: 1e-12,
         }),
-        ..SolverParams::crocoddyl(Variant::BoxFddp)
+        ..SolverParams::crocoddyl(DdpVariant::BoxFddp)
     };
-    let s2 = BoxFddp::new(tight.check().unwrap())
+    let s2 = DdpSolver::new(tight.check().unwrap())
         .solve(&problem, &guess, &mut rec)
         .unwrap();
     // A tolerance no iterate meets changes nothing: Crocoddyl's iterations and cost.
@@ -125,10 +129,10 @@ fn a_guess_outside_the_bounds_is_projected_first() {
         .map(|t| DVector::from_element(4, if t % 2 == 0 { -1.0 } else { 7.0 }))
         .collect();
     let guess = InitialGuess::from_controls(&problem, us).unwrap();
-    let mut params = SolverParams::new(Variant::BoxFddp);
+    let mut params = SolverParams::new(DdpVariant::BoxFddp);
     params.max_iter = 1;
     let mut rec = Recorder::default();
-    let s = BoxFddp::new(params.check().unwrap())
+    let s = DdpSolver::new(params.check().unwrap())
         .solve(&problem, &guess, &mut rec)
         .unwrap();
     // Whatever the first iteration did, the iterate's controls are inside the box (the trial clamps, and
@@ -148,31 +152,31 @@ fn the_new_parameters_are_checked() {
     for bad in [
         SolverParams {
             interior_feedback: Some(-1.0),
-            ..SolverParams::new(Variant::BoxFddp)
+            ..SolverParams::new(DdpVariant::BoxFddp)
         },
         SolverParams {
             interior_feedback: Some(f64::NAN),
-            ..SolverParams::new(Variant::BoxFddp)
+            ..SolverParams::new(DdpVariant::BoxFddp)
         },
         SolverParams {
             stationarity: Some(StationarityTest {
                 gradient_tol: 0.0,
                 gap_tol: 1e-9,
             }),
-            ..SolverParams::new(Variant::BoxFddp)
+            ..SolverParams::new(DdpVariant::BoxFddp)
         },
         SolverParams {
             stationarity: Some(StationarityTest {
                 gradient_tol: 1e-3,
                 gap_tol: f64::INFINITY,
             }),
-            ..SolverParams::new(Variant::BoxFddp)
+            ..SolverParams::new(DdpVariant::BoxFddp)
         },
     ] {
         assert!(bad.check().is_err(), "{bad:?}");
     }
     // Without bounds the project's default is Crocoddyl's.
-    for v in [Variant::Ddp, Variant::Fddp] {
+    for v in [DdpVariant::Ddp, DdpVariant::Fddp] {
         assert_eq!(SolverParams::new(v), SolverParams::crocoddyl(v));
     }
 }

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use boxfddp::{BoxFddp, BoxFddpError, SolverParams, Variant};
+use boxfddp::{BoxFddpError, DdpSolver, DdpVariant, SolverParams};
 use dynamics::{CartpoleTask, paper_cartpole_problem};
 use ocp_core::nalgebra::{DMatrix, DVector};
 use ocp_core::*;
@@ -75,12 +75,12 @@ fn nan_rollouts_end_with_a_reason_not_a_panic() {
     let problem = Problem::uniform(DVector::zeros(1), 3, model, Arc::new(FarGoal)).unwrap();
     let guess = InitialGuess::from_controls(&problem, vec![DVector::zeros(1); 3]).unwrap();
     for variant in [
-        Variant::Ddp,
-        Variant::Fddp,
-        Variant::BoxDdp,
-        Variant::BoxFddp,
+        DdpVariant::Ddp,
+        DdpVariant::Fddp,
+        DdpVariant::BoxDdp,
+        DdpVariant::BoxFddp,
     ] {
-        let mut solver = BoxFddp::with_defaults(variant);
+        let mut solver = DdpSolver::with_defaults(variant);
         let s = solver.solve(&problem, &guess, &mut NoObserver).unwrap();
         assert!(!s.converged, "{variant:?}");
         assert_eq!(s.reason, StopReason::RegularisationLimit, "{variant:?}");
@@ -94,9 +94,9 @@ fn iteration_limit_is_reported() {
     let x0 = DVector::from_row_slice(&[0.3, -2.5, 0.2, 1.2]);
     let problem = paper_cartpole_problem(x0, &CartpoleTask::default()).unwrap();
     let guess = InitialGuess::cold(&problem, &DVector::zeros(1)).unwrap();
-    let mut params = SolverParams::new(Variant::BoxFddp);
+    let mut params = SolverParams::new(DdpVariant::BoxFddp);
     params.max_iter = 3;
-    let mut solver = BoxFddp::new(params.check().unwrap());
+    let mut solver = DdpSolver::new(params.check().unwrap());
     let mut rec = Recorder::default();
     let s = solver.solve(&problem, &guess, &mut rec).unwrap();
     assert!(!s.converged);
@@ -108,7 +108,7 @@ fn iteration_limit_is_reported() {
 #[test]
 fn bad_guesses_are_errors() {
     let problem = paper_cartpole_problem(DVector::zeros(4), &CartpoleTask::default()).unwrap();
-    let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+    let mut solver = DdpSolver::with_defaults(DdpVariant::BoxFddp);
     let mut guess = InitialGuess::cold(&problem, &DVector::zeros(1)).unwrap();
     guess.us[7][0] = f64::NAN;
     let err = solver.solve(&problem, &guess, &mut NoObserver).unwrap_err();
@@ -126,7 +126,7 @@ fn bad_guesses_are_errors() {
 
 #[test]
 fn bad_parameters_are_refused() {
-    let mut p = SolverParams::new(Variant::Fddp);
+    let mut p = SolverParams::new(DdpVariant::Fddp);
     p.reg_min = 10.0;
     p.reg_max = 1.0;
     assert!(matches!(
@@ -136,10 +136,10 @@ fn bad_parameters_are_refused() {
             ..
         })
     ));
-    let mut p = SolverParams::new(Variant::Fddp);
+    let mut p = SolverParams::new(DdpVariant::Fddp);
     p.alphas = vec![1.0, 2.0];
     assert!(p.check().is_err());
-    let mut p = SolverParams::new(Variant::Fddp);
+    let mut p = SolverParams::new(DdpVariant::Fddp);
     p.th_stop = f64::NAN;
     assert!(p.check().is_err());
 }
@@ -150,8 +150,8 @@ fn box_variants_respect_the_bounds() {
     let problem = paper_cartpole_problem(x0, &CartpoleTask::default()).unwrap();
     let guess =
         InitialGuess::from_controls(&problem, vec![DVector::from_element(1, 3.0); 49]).unwrap();
-    for variant in [Variant::BoxDdp, Variant::BoxFddp] {
-        let s = BoxFddp::with_defaults(variant)
+    for variant in [DdpVariant::BoxDdp, DdpVariant::BoxFddp] {
+        let s = DdpSolver::with_defaults(variant)
             .solve(&problem, &guess, &mut NoObserver)
             .unwrap();
         assert!(
@@ -189,7 +189,7 @@ fn observers_hear_the_start_every_iteration_and_the_end_once() {
     let x0 = DVector::from_row_slice(&[0.3, -2.5, 0.2, 1.2]);
     let problem = paper_cartpole_problem(x0, &CartpoleTask::default()).unwrap();
     let guess = InitialGuess::cold(&problem, &DVector::zeros(1)).unwrap();
-    let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+    let mut solver = DdpSolver::with_defaults(DdpVariant::BoxFddp);
     let mut hooks = Hooks::default();
     let s = solver.solve(&problem, &guess, &mut hooks).unwrap();
     assert_eq!(hooks.init, 1);

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use ocp_core::nalgebra::{DMatrix, DVector};
 use ocp_core::*;
 use proptest::prelude::*;
@@ -133,8 +133,8 @@ proptest! {
         let problem = Problem::uniform(x0.clone(), horizon, model, Arc::new(TerminalQuadratic(qf.clone()))).unwrap();
         let guess = InitialGuess::from_controls(&problem, vec![DVector::zeros(nu); horizon]).unwrap();
         let expected = riccati(&a, &b, &q, &r, &qf, &x0, horizon);
-        for variant in [Variant::Ddp, Variant::Fddp] {
-            let mut solver = BoxFddp::new(SolverParams::new(variant).check().unwrap());
+        for variant in [DdpVariant::Ddp, DdpVariant::Fddp] {
+            let mut solver = DdpSolver::new(SolverParams::new(variant).check().unwrap());
             let s = solver.solve(&problem, &guess, &mut NoObserver).unwrap();
             prop_assert!(s.converged, "{variant:?}: {:?}", s.reason);
             // One Newton step solves an LQ problem; the second iteration only confirms it.

@@ -1,7 +1,7 @@
 //! Crocoddyl 3.2.1 parity: every case of the oracle files in `tests/data/` (copied from the project's
 //! shared oracles; see `tests/data/ALGORITHM.md`) must give Crocoddyl's iteration count and cost.
 
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use dynamics::{
     CartpoleTask, QuadrotorTask, crocoddyl_cartpole_problem, paper_cartpole_problem,
     paper_quadrotor_problem,
@@ -43,8 +43,8 @@ struct Outcome {
     history: Recorder,
 }
 
-fn solve(problem: &Problem, guess: &InitialGuess, variant: Variant) -> Outcome {
-    let mut solver = BoxFddp::new(SolverParams::crocoddyl(variant).check().unwrap());
+fn solve(problem: &Problem, guess: &InitialGuess, variant: DdpVariant) -> Outcome {
+    let mut solver = DdpSolver::new(SolverParams::crocoddyl(variant).check().unwrap());
     let mut history = Recorder::default();
     let s = solver.solve(problem, guess, &mut history).unwrap();
     Outcome {
@@ -75,7 +75,7 @@ fn check_paper_file(file: &str, build: impl Fn(DVector<f64>) -> Problem, cold_u:
         } else {
             InitialGuess::cold(&problem, &DVector::from_element(nu, cold_u)).unwrap()
         };
-        let out = solve(&problem, &guess, Variant::BoxFddp);
+        let out = solve(&problem, &guess, DdpVariant::BoxFddp);
         let want_iters = case["n_iterations"].as_u64().unwrap() as usize;
         let want_cost = case["cost"].as_f64().unwrap();
         let want_xt = vec_of(&case["xT"]);
@@ -150,10 +150,10 @@ fn crocoddyl_cartpole_all_variants_match() {
     let mut failures = Vec::new();
     let mut n_chaotic = 0;
     let variants = [
-        ("boxfddp", Variant::BoxFddp),
-        ("fddp", Variant::Fddp),
-        ("boxddp", Variant::BoxDdp),
-        ("ddp", Variant::Ddp),
+        ("boxfddp", DdpVariant::BoxFddp),
+        ("fddp", DdpVariant::Fddp),
+        ("boxddp", DdpVariant::BoxDdp),
+        ("ddp", DdpVariant::Ddp),
     ];
     for (name, variant) in variants {
         for (i, case) in cases.iter().enumerate() {
@@ -228,7 +228,11 @@ fn solves_are_repeatable_with_a_reused_workspace() {
     let x0 = DVector::from_row_slice(&[0.3, -2.5, 0.2, 1.2]);
     let problem = paper_cartpole_problem(x0, &CartpoleTask::default()).unwrap();
     let guess = InitialGuess::cold(&problem, &DVector::zeros(1)).unwrap();
-    let mut solver = BoxFddp::new(SolverParams::crocoddyl(Variant::BoxFddp).check().unwrap());
+    let mut solver = DdpSolver::new(
+        SolverParams::crocoddyl(DdpVariant::BoxFddp)
+            .check()
+            .unwrap(),
+    );
     let a = solver.solve(&problem, &guess, &mut NoObserver).unwrap();
     let b = solver.solve(&problem, &guess, &mut NoObserver).unwrap();
     assert_eq!(a, b);

@@ -1,6 +1,6 @@
 //! One solve of a built-in problem family (Box-FDDP and its relatives) from Python, as `mom solve` does.
 
-use boxfddp::Variant;
+use boxfddp::DdpVariant;
 use memory_of_motion::{GuessFile, Registry, SolveRequest};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -45,10 +45,10 @@ pub fn solve<'py>(
     settings: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let variant = match solver {
-        "boxfddp" => Variant::BoxFddp,
-        "boxddp" => Variant::BoxDdp,
-        "fddp" => Variant::Fddp,
-        "ddp" => Variant::Ddp,
+        "boxfddp" => DdpVariant::BoxFddp,
+        "boxddp" => DdpVariant::BoxDdp,
+        "fddp" => DdpVariant::Fddp,
+        "ddp" => DdpVariant::Ddp,
         other => {
             return Err(bad_input(format!(
                 "unknown solver {other:?}: one of \"boxfddp\", \"boxddp\", \"fddp\", \"ddp\""

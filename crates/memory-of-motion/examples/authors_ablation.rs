@@ -13,7 +13,7 @@
 use std::sync::Arc;
 
 use anyhow::Result;
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use dynamics::{AttitudeConvention, CollisionJacobian, Maze, MazeTask};
 use memory_of_motion::ProblemFamily;
 use memory_of_motion::families::{QuadrotorMazeFamily, authors_solver_params};
@@ -85,7 +85,7 @@ fn main() -> Result<()> {
     let n_cold = args.get(1).copied().unwrap_or(300);
     let seed = args.get(2).copied().unwrap_or(0) as u64;
     let authors = MazeTask::authors();
-    let croc = SolverParams::crocoddyl(Variant::BoxFddp);
+    let croc = SolverParams::crocoddyl(DdpVariant::BoxFddp);
     let exo = authors_solver_params();
     let configs = [
         Config {
@@ -173,7 +173,7 @@ fn main() -> Result<()> {
             },
             ..QuadrotorMazeFamily::default()
         };
-        let mut solver = BoxFddp::new(c.solver.check()?);
+        let mut solver = DdpSolver::new(c.solver.check()?);
         let mut generation = Tally::default();
         for (i, x0) in gen_starts.iter().enumerate() {
             let problem = family.problem(x0)?;

@@ -11,7 +11,7 @@
 #![allow(clippy::print_stdout)]
 
 use anyhow::{Result, bail};
-use boxfddp::{BoxFddp, SolverParams, StationarityTest, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams, StationarityTest};
 use memory_of_motion::families::QuadrotorMazeFamily;
 use memory_of_motion::{Method, ProblemFamily, WarmStartModel, test_starts};
 use ocp_core::nalgebra::{DMatrix, DVector};
@@ -91,7 +91,7 @@ fn main() -> Result<()> {
     });
     let base = SolverParams {
         stationarity: watch,
-        ..SolverParams::crocoddyl(Variant::BoxFddp)
+        ..SolverParams::crocoddyl(DdpVariant::BoxFddp)
     };
     let settings: Vec<(&str, SolverParams)> = vec![
         ("crocoddyl", base.clone()),
@@ -99,7 +99,7 @@ fn main() -> Result<()> {
             "fddp",
             SolverParams {
                 stationarity: watch,
-                ..SolverParams::crocoddyl(Variant::Fddp)
+                ..SolverParams::crocoddyl(DdpVariant::Fddp)
             },
         ),
         (
@@ -134,7 +134,7 @@ fn main() -> Result<()> {
             "default",
             SolverParams {
                 stationarity: watch,
-                ..SolverParams::new(Variant::BoxFddp)
+                ..SolverParams::new(DdpVariant::BoxFddp)
             },
         ),
     ];
@@ -145,7 +145,7 @@ fn main() -> Result<()> {
     for (name, mut params) in settings {
         params.max_iter = max_iter;
         let mut log = Log::default();
-        let s = BoxFddp::new(params.check()?).solve(&problem, &guess, &mut log)?;
+        let s = DdpSolver::new(params.check()?).solve(&problem, &guess, &mut log)?;
         let (lb, ub) = (0.0, 5.0);
         let at = s
             .trajectory

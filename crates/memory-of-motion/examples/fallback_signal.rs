@@ -10,7 +10,7 @@
 //! and that the early cost separates them poorly.
 #![allow(clippy::print_stdout)]
 use anyhow::Result;
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use memory_of_motion::families::CartpoleFamily;
 use memory_of_motion::{ProblemFamily, WarmStartModel, test_starts};
 use ocp_core::{InitialGuess, IterationInfo, Observer, Solver};
@@ -29,7 +29,7 @@ fn main() -> Result<()> {
     let model = WarmStartModel::load(std::path::Path::new(&path), None)?;
     let family = CartpoleFamily::random_starts();
     let starts = test_starts(&family, 300, 1);
-    let mut solver = BoxFddp::new(SolverParams::new(Variant::BoxFddp).check()?);
+    let mut solver = DdpSolver::new(SolverParams::new(DdpVariant::BoxFddp).check()?);
     for x0 in &starts {
         let problem = family.problem(x0)?;
         let ranked = model.predict_ranked(x0, 2)?;

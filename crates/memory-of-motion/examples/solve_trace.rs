@@ -10,7 +10,7 @@
 #![allow(clippy::print_stdout)]
 
 use anyhow::{Context, Result, bail};
-use boxfddp::{BoxFddp, Variant};
+use boxfddp::{DdpSolver, DdpVariant};
 use memory_of_motion::families::QuadrotorMazeFamily;
 use memory_of_motion::{Method, ProblemFamily, WarmStartModel};
 use ocp_core::{InitialGuess, IterationInfo, Observer, Solver};
@@ -40,9 +40,9 @@ fn main() -> Result<()> {
         .context("X0: comma-separated numbers")?;
     let method: Method = args.get(2).map_or("moe", String::as_str).parse()?;
     let variant = match args.get(3).map_or("box-fddp", String::as_str) {
-        "box-fddp" => Variant::BoxFddp,
-        "fddp" => Variant::Fddp,
-        "box-ddp" => Variant::BoxDdp,
+        "box-fddp" => DdpVariant::BoxFddp,
+        "fddp" => DdpVariant::Fddp,
+        "box-ddp" => DdpVariant::BoxDdp,
         v => bail!("unknown variant {v} (box-fddp, fddp, box-ddp)"),
     };
     let model = WarmStartModel::load(std::path::Path::new(model), Some("quadrotor-maze"))?;
@@ -50,7 +50,7 @@ fn main() -> Result<()> {
     let (xs, us) = model.predict(method, &x0)?;
     println!("guess cost {:.4}", problem.cost(&xs, &us)?);
     let guess = InitialGuess::from_states_controls(&problem, xs, us, false)?;
-    let s = BoxFddp::with_defaults(variant).solve(&problem, &guess, &mut Printer)?;
+    let s = DdpSolver::with_defaults(variant).solve(&problem, &guess, &mut Printer)?;
     println!(
         "{} iterations, cost {:.6}, converged {}",
         s.iterations, s.cost, s.converged

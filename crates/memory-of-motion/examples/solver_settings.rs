@@ -12,7 +12,7 @@
 #![allow(clippy::print_stdout)]
 
 use anyhow::{Result, bail};
-use boxfddp::{SolverParams, StationarityTest, Variant};
+use boxfddp::{DdpVariant, SolverParams, StationarityTest};
 use memory_of_motion::families::{CartpoleFamily, QuadrotorMazeFamily};
 use memory_of_motion::{
     EvaluationOptions, Family, Method, NoProgress, WarmStartModel, evaluate, test_starts,
@@ -21,8 +21,8 @@ use memory_of_motion::{
 /// The settings compared: Crocoddyl's, each remedy of the crawl alone and together, the project's default,
 /// and the default with the stationarity test at three tolerances or Crocoddyl's regularisation schedule.
 fn settings() -> Vec<(&'static str, SolverParams)> {
-    let croc = SolverParams::crocoddyl(Variant::BoxFddp);
-    let default = SolverParams::new(Variant::BoxFddp);
+    let croc = SolverParams::crocoddyl(DdpVariant::BoxFddp);
+    let default = SolverParams::new(DdpVariant::BoxFddp);
     let kkt = |g: f64| SolverParams {
         stationarity: Some(StationarityTest {
             gradient_tol: g,

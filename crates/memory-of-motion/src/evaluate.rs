@@ -10,7 +10,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use ocp_core::{InitialGuess, IterationInfo, Observer, Problem, Solution, Solver};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -38,7 +38,7 @@ pub struct EvaluationOptions {
     /// Wall-clock budgets (seconds, prediction included) of the success-within-time profile (default 5,
     /// 10, 20 and 50 ms).
     pub time_budgets_s: Vec<f64>,
-    /// The BoxFDDP settings every solve uses (default: the project's, `SolverParams::new(BoxFddp)`);
+    /// The BoxFDDP settings every solve uses (default: the project's, `SolverParams::new(DdpSolver)`);
     /// `max_iter` is replaced by [`EvaluationOptions::max_iter`].
     #[serde(serialize_with = "solver_settings")]
     pub solver: SolverParams,
@@ -59,7 +59,7 @@ impl Default for EvaluationOptions {
             best_mode_tolerance: 1.01,
             record_traces: true,
             time_budgets_s: vec![0.005, 0.01, 0.02, 0.05],
-            solver: SolverParams::new(Variant::BoxFddp),
+            solver: SolverParams::new(DdpVariant::BoxFddp),
         }
     }
 }
@@ -340,7 +340,7 @@ impl Observer for Timed {
 }
 
 fn solve_from(
-    solver: &mut BoxFddp,
+    solver: &mut DdpSolver,
     family: &dyn ProblemFamily,
     problem: &Problem,
     (xs, us): Guess,
@@ -379,7 +379,7 @@ fn solve_from(
 /// # Errors
 /// Prediction, cost or solver errors; [`MomError::NoGuess`] when the method has no guess.
 pub fn run_method(
-    solver: &mut BoxFddp,
+    solver: &mut DdpSolver,
     family: &dyn ProblemFamily,
     model: &WarmStartModel,
     method: Method,
@@ -483,7 +483,7 @@ pub fn gate_threshold_sweep(
         starts
             .par_iter()
             .map_init(
-                || BoxFddp::new(sp.clone()),
+                || DdpSolver::new(sp.clone()),
                 |solver, x0| {
                     let problem = family.problem(x0)?;
                     let mut ranked = model.predict_ranked(x0, 2)?.into_iter();
@@ -661,7 +661,7 @@ pub fn evaluate(
         starts
             .par_iter()
             .map_init(
-                || BoxFddp::new(sp.clone()),
+                || DdpSolver::new(sp.clone()),
                 |solver, x0| {
                     let problem = family.problem(x0)?;
                     let runs = opts

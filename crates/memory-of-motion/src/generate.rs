@@ -5,7 +5,7 @@
 //! stream (ChaCha8 stream `1 + start index`), so the result does not depend on the number of threads or on
 //! scheduling, or on the sharding of the run ([`crate::shard`]).
 
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use ocp_core::{NoObserver, Solution, Solver};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -142,9 +142,9 @@ pub(crate) fn solve_start(
     // formulation prescribes its solver (the authors' maze: EXOTica's settings) gets those.
     let mut sp = family
         .solver_params()
-        .unwrap_or_else(|| SolverParams::crocoddyl(Variant::BoxFddp));
+        .unwrap_or_else(|| SolverParams::crocoddyl(DdpVariant::BoxFddp));
     sp.max_iter = params.max_iter;
-    let mut solver = BoxFddp::new(sp.check()?);
+    let mut solver = DdpSolver::new(sp.check()?);
     let mut solutions = Vec::new();
     let mut attempts = 0;
     while solutions.len() < params.solutions_per_start && attempts < params.max_attempts_per_start {

@@ -34,13 +34,13 @@
 //!
 //! ```
 //! use memory_of_motion::{SolveRequest, solve};
-//! use boxfddp::Variant;
+//! use boxfddp::DdpVariant;
 //!
 //! let req = SolveRequest {
 //!     problem: "paper-cartpole".parse()?,
 //!     x0: vec![-0.5453279550656607, -1.1513413075988739, 1.1894618293309365, 0.5537203787921494],
 //!     init: None,
-//!     variant: Variant::BoxFddp,
+//!     variant: DdpVariant::BoxFddp,
 //!     max_iter: 1000,
 //!     bounds: None,
 //!     crocoddyl: true, // Crocoddyl 3.2.1's parameters: its 10 iterations

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use boxfddp::{BoxFddp, SolverParams, Variant};
+use boxfddp::{DdpSolver, DdpVariant, SolverParams};
 use ocp_core::nalgebra::DVector;
 use ocp_core::{ControlBounds, InitialGuess, Observer, Problem, RunningModel, Solver};
 use serde::Serialize;
@@ -45,7 +45,7 @@ pub struct SolveRequest {
     /// Initial guess; `None` for the cold start.
     pub init: Option<GuessFile>,
     /// The variant.
-    pub variant: Variant,
+    pub variant: DdpVariant,
     /// Iteration limit.
     pub max_iter: usize,
     /// Control bounds replacing the problem's (lower, upper), each of length 1 (broadcast) or `nu`.
@@ -223,7 +223,7 @@ pub fn solve(req: &SolveRequest, observer: &mut dyn Observer) -> Result<SolveRep
         SolverParams::new(req.variant)
     };
     params.max_iter = req.max_iter;
-    let mut solver = BoxFddp::new(params.check()?);
+    let mut solver = DdpSolver::new(params.check()?);
     let s = solver.solve(&problem, &guess, observer)?;
     Ok(SolveReport {
         converged: s.converged,

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use boxfddp::{SolverParams, Variant};
+use boxfddp::{DdpVariant, SolverParams};
 use dynamics::{Maze, MazeTask, quadrotor_maze_problem};
 use homology_cluster::ClusterOptions;
 use ocp_core::nalgebra::DVector;
@@ -48,7 +48,7 @@ impl Formulation {
 /// (x10 / ÷10 after steps <= 0.01 / > 0.5) and step acceptance (0.1 descent, 2 ascent) are EXOTica's
 /// defaults, which are Crocoddyl's. Not reproduced: EXOTica also adds the regularisation inside its box QP.
 pub fn authors_solver_params() -> SolverParams {
-    let mut p = SolverParams::crocoddyl(Variant::BoxFddp);
+    let mut p = SolverParams::crocoddyl(DdpVariant::BoxFddp);
     p.init_reg = Some(0.1);
     p.alphas = (0..11).map(|i| 10f64.powf(-0.3 * f64::from(i))).collect();
     p.th_stop = 1e-5;

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use boxfddp::Variant;
+use boxfddp::DdpVariant;
 use clap::ValueEnum;
 use memory_of_motion::{Family, GuessFile, MomError, SolveRequest, solve};
 use ocp_core::{NoObserver, ObserverMode, VerbosePrinter};
@@ -56,10 +56,10 @@ pub struct SolveArgs {
 pub fn run_solve(args: &SolveArgs) -> Result<(), MomError> {
     let problem = args.problem.clone();
     let variant = match args.solver {
-        SolverArg::Boxfddp => Variant::BoxFddp,
-        SolverArg::Boxddp => Variant::BoxDdp,
-        SolverArg::Fddp => Variant::Fddp,
-        SolverArg::Ddp => Variant::Ddp,
+        SolverArg::Boxfddp => DdpVariant::BoxFddp,
+        SolverArg::Boxddp => DdpVariant::BoxDdp,
+        SolverArg::Fddp => DdpVariant::Fddp,
+        SolverArg::Ddp => DdpVariant::Ddp,
     };
     let bounds = match (&args.u_lb, &args.u_ub) {
         (Some(lb), Some(ub)) => Some((parse_list("--u-lb", lb)?, parse_list("--u-ub", ub)?)),

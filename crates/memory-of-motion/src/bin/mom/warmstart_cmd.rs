@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use boxfddp::{BoxFddp, Variant};
+use boxfddp::{DdpSolver, DdpVariant};
 use memory_of_motion::{Method, MomError, Registry, WarmStartModel, method_guesses, run_method};
 use serde_json::json;
 
@@ -80,7 +80,7 @@ pub fn run_warmstart(args: &WarmstartArgs) -> Result<(), MomError> {
     if args.solve {
         let family = Registry::builtin().get(&model.family)?;
         let problem = family.problem(&x0)?;
-        let mut solver = BoxFddp::with_defaults(Variant::BoxFddp);
+        let mut solver = DdpSolver::with_defaults(DdpVariant::BoxFddp);
         let (r, s) = run_method(&mut solver, &*family, &model, method, &problem, &x0, false)?;
         out["solution"] = json!({
             "converged": s.converged,
