@@ -17,6 +17,26 @@ pub enum DynamicsError {
     /// The problem could not be assembled (e.g. a start state of the wrong dimension).
     #[error(transparent)]
     Problem(#[from] ocp_core::OcpError),
+    /// A URDF file could not be read: malformed XML, a missing or bad attribute, an unsupported joint type,
+    /// or links and joints that do not form one tree.
+    #[error("URDF {element}: {message}")]
+    Urdf {
+        /// The element at fault, e.g. `joint "elbow" <origin>`.
+        element: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// An argument of a kinematics call has the wrong size (a configuration vector, a Jacobian matrix, a
+    /// pose buffer) or indexes past the end (a link index).
+    #[error("{what}: expected {expected}, got {found}")]
+    Dimension {
+        /// What was checked.
+        what: &'static str,
+        /// The size required (for an index: the number of items, which the index must be below).
+        expected: usize,
+        /// The size (or index) given.
+        found: usize,
+    },
 }
 
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), DynamicsError> {

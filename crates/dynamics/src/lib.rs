@@ -15,6 +15,53 @@
 //! Every derivative is checked against finite differences by property tests
 //! (`tests/finite_differences.rs`).
 //!
+//! ## Robots from URDF
+//!
+//! - [`UrdfModel`]: a robot read from a URDF file ([`UrdfModel::parse`], [`UrdfModel::from_file`]): its
+//!   links with their collision shapes ([`Geometry`]), and its revolute, continuous, prismatic and fixed
+//!   joints ([`UrdfJoint`]), checked to form one tree. A bad file is a [`DynamicsError::Urdf`] naming the
+//!   element at fault.
+//! - [`KinematicTree`]: its forward kinematics (every link's world pose) and geometric Jacobians (of a
+//!   point on a link, [`KinematicTree::point_jacobian`], and of a link frame,
+//!   [`KinematicTree::frame_jacobian`]), writing into a [`KinematicsData`] made once, so no call
+//!   allocates. `q` holds one entry per movable joint, in file order ([`KinematicTree::joint_names`]).
+//!
+//! ```
+//! use dynamics::KinematicTree;
+//! use ocp_core::nalgebra::{DMatrix, Point3};
+//!
+//! let urdf = r#"
+//! <robot name="arm">
+//!   <link name="base"/> <link name="upper"/> <link name="tip"/>
+//!   <joint name="shoulder" type="revolute">
+//!     <parent link="base"/> <child link="upper"/>
+//!     <origin xyz="0 0 1"/> <axis xyz="0 0 1"/>
+//!     <limit lower="-3" upper="3" velocity="1" effort="10"/>
+//!   </joint>
+//!   <joint name="tip_mount" type="fixed">
+//!     <parent link="upper"/> <child link="tip"/> <origin xyz="0.5 0 0"/>
+//!   </joint>
+//! </robot>"#;
+//! let tree = KinematicTree::from_urdf_str(urdf)?;
+//! assert_eq!((tree.nq(), tree.nlinks()), (1, 3));
+//! let tip = tree.link_index("tip").unwrap();
+//! let mut data = tree.data();
+//! // A quarter turn about z carries the tip from (0.5, 0, 1) to (0, 0.5, 1).
+//! let q = [std::f64::consts::FRAC_PI_2];
+//! tree.forward_kinematics(&q, &mut data)?;
+//! let p = data.poses()[tip].translation.vector;
+//! assert!((p - ocp_core::nalgebra::Vector3::new(0.0, 0.5, 1.0)).norm() < 1e-12);
+//! // Its velocity per unit shoulder speed is (-0.5, 0, 0).
+//! let mut jac = DMatrix::zeros(3, tree.nq());
+//! tree.point_jacobian(&q, tip, &Point3::origin(), &mut data, &mut jac)?;
+//! assert!((jac[(0, 0)] + 0.5).abs() < 1e-12 && jac[(1, 0)].abs() < 1e-12);
+//! // A joint of an unsupported type is an error naming it.
+//! let bad = urdf.replace(r#"type="fixed""#, r#"type="floating""#);
+//! let err = KinematicTree::from_urdf_str(&bad).unwrap_err();
+//! assert!(err.to_string().contains(r#"joint "tip_mount""#));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! ```
 //! use dynamics::{CartpoleTask, paper_cartpole_problem};
 //! use ocp_core::{InitialGuess, nalgebra::DVector};
@@ -31,10 +78,12 @@ mod cartpole;
 mod costs;
 mod crocoddyl_cartpole;
 mod error;
+mod kinematic_tree;
 mod maze;
 mod pendulum;
 mod quadrotor;
 mod segment_cylinder;
+mod urdf;
 
 pub use cartpole::{
     Cartpole, CartpoleParams, CartpoleTask, CartpoleUprightCost, paper_cartpole_problem,
@@ -45,9 +94,11 @@ pub use crocoddyl_cartpole::{
     CrocoddylCartpole, CrocoddylCartpoleParams, crocoddyl_cartpole_problem,
 };
 pub use error::DynamicsError;
+pub use kinematic_tree::{KinematicTree, KinematicsData};
 pub use maze::{
     AttitudeConvention, CollisionCost, CollisionJacobian, Maze, MazeRunningCost, MazeTask,
     MazeTerminalCost, ObstacleContact, quadrotor_maze_problem,
 };
 pub use pendulum::{Pendulum, PendulumParams, pendulum_swingup_problem};
 pub use quadrotor::{Quadrotor, QuadrotorParams, QuadrotorTask, paper_quadrotor_problem};
+pub use urdf::{Collision, Geometry, JointLimit, JointType, UrdfJoint, UrdfLink, UrdfModel};
