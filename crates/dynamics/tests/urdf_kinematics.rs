@@ -791,6 +791,51 @@ proptest! {
         }
     }
 
+    /// The point Jacobian against central differences on random trees: each joint hangs off a random
+    /// earlier link, with a random type, origin (xyz and rpy) and unnormalised axis.
+    #[test]
+    fn point_jacobian_matches_finite_differences_on_random_trees(
+        joints in prop::collection::vec(
+            (0usize..1000, 0usize..4, prop::array::uniform3(-1.0..1.0f64),
+             prop::array::uniform3(-3.2..3.2f64), prop::array::uniform3(0.1..1.0f64)),
+            1..7,
+        ),
+        q in prop::collection::vec(-3.0..3.0f64, 7),
+        link in 0usize..1000,
+        point in prop::array::uniform3(-1.0..1.0f64),
+    ) {
+        let mut xml = String::from(r#"<robot name="random"><link name="l0"/>"#);
+        for (i, (parent, kind, xyz, rpy, axis)) in joints.iter().enumerate() {
+            let kind = ["revolute", "continuous", "prismatic", "fixed"][*kind];
+            xml += &format!(
+                r#"<link name="l{c}"/><joint name="j{c}" type="{kind}"><parent link="l{p}"/><child link="l{c}"/>
+                <origin xyz="{} {} {}" rpy="{} {} {}"/><axis xyz="{} {} {}"/>
+                <limit lower="-3" upper="3" velocity="1" effort="1"/></joint>"#,
+                xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2], axis[0], axis[1], axis[2],
+                c = i + 1,
+                p = parent % (i + 1),
+            );
+        }
+        xml += "</robot>";
+        let tree = KinematicTree::from_urdf_str(&xml).unwrap();
+        let q = &q[..tree.nq()];
+        let link = link % tree.nlinks();
+        let point = Point3::from(point);
+        let mut data = tree.data();
+        let mut jac = DMatrix::zeros(3, tree.nq());
+        tree.point_jacobian(q, link, &point, &mut data, &mut jac).unwrap();
+        let h = 1e-6;
+        for k in 0..tree.nq() {
+            let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+            qp[k] += h;
+            qm[k] -= h;
+            let fd = (point_position(&tree, &qp, link, &point) - point_position(&tree, &qm, link, &point))
+                / (2.0 * h);
+            let err = (fd - jac.column(k)).norm();
+            prop_assert!(err < 1e-6, "link {link}, column {k}: error {err}\n{jac}\n{xml}");
+        }
+    }
+
     /// Cutting any span out of a valid file, or putting a byte in, never panics.
     #[test]
     fn damaged_files_never_panic(start in 0usize..2000, len in 0usize..64, byte in 0u8..128) {
