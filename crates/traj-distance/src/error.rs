@@ -107,6 +107,32 @@ pub enum TrajDistanceError {
         /// The absolute tolerance used.
         tolerance: f64,
     },
+    /// Two points of one knot of an interaction mesh coincide (zero distance), so the inverse-distance weight
+    /// between them is undefined. `i < j` is the first such pair in lexicographic order of the first such knot.
+    /// For the single-knot methods of [`crate::InteractionMesh`], `trajectory` and `knot` are 0.
+    #[error(
+        "points {i} and {j} coincide at trajectory {trajectory}, knot {knot}: the interaction-mesh weight is undefined"
+    )]
+    CoincidentPoints {
+        /// Trajectory index.
+        trajectory: usize,
+        /// Knot index.
+        knot: usize,
+        /// First point (the smaller index).
+        i: usize,
+        /// Second point.
+        j: usize,
+    },
+    /// A caller-provided slice has the wrong length.
+    #[error("`{what}` has length {got}, expected {expected}")]
+    BufferLength {
+        /// Which argument.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
     /// The local thread pool could not be built.
     #[error("could not build a thread pool: {0}")]
     ThreadPool(String),

@@ -13,6 +13,10 @@
 //! - [`pairwise_trajectory_distances`]: the `N x N` symmetric Hausdorff distance between trajectories' segment
 //!   sets under the same post-processing, computed per pair with exact pruning.
 //!
+//! - [`InteractionMesh`]: interaction-mesh features (Ivan et al. 2013): per knot, the Laplace coordinates of `P`
+//!   points (robot and environment key points) over their fully connected mesh with normalised inverse-distance
+//!   weights, optionally with smoothed velocities, producing `N x T x D` data for [`Trajectories`].
+//!
 //! All parallel work runs on a local rayon pool of `n_threads` and is bitwise independent of the thread count.
 //!
 //! ```
@@ -36,10 +40,38 @@
 //! assert!(d.get(0, 1) < 0.2 && d.get(2, 3) < 0.2);
 //! assert!(d.get(0, 2) > 0.5);
 //! ```
+//!
+//! # Interaction-mesh features
+//!
+//! To cluster motions by their spatial relation to the environment rather than by raw positions, map each knot's
+//! `P` points (e.g. torso, shoulder, elbow, wrist, hand and a target) to Laplace coordinates
+//! `L_i = p_i - sum_{j != i} w_ij p_j`, `w_ij ∝ 1 / |p_i - p_j|` (summing to 1 over `j != i`), keep the robot's
+//! points, append velocities if wanted, and feed the result to the distances as any other trajectory set:
+//!
+//! ```
+//! use traj_distance::{pairwise_trajectory_distances, DistanceOptions, InteractionMesh, Preprocess, Trajectories};
+//! // Three trajectories of 4 knots, each knot: a hand (moving) and two fixed bar ends, `3 x 4 x 3 x 3` values.
+//! let mut data = Vec::new();
+//! for h in [1.0, 1.05, -1.0] {
+//!     for k in 0..4 {
+//!         let x = k as f64;
+//!         data.extend([x, h, 0.0, /* bar ends */ 0.0, 0.0, 0.0, 3.0, 0.0, 0.0]);
+//!     }
+//! }
+//! let mesh = InteractionMesh::new(3).unwrap().keep_points(vec![0]).unwrap().velocities(3).unwrap();
+//! assert_eq!(mesh.feature_dim(), 6); // L_hand and its velocity
+//! let f = mesh.features(&data, 3, 4).unwrap();
+//! assert_eq!(f.len(), 3 * 4 * 6);
+//! let t = Trajectories::new(&f, 3, 4, mesh.feature_dim()).unwrap();
+//! let d = pairwise_trajectory_distances(&Preprocess::new().apply(&t).unwrap(), &DistanceOptions::default())
+//!     .unwrap();
+//! assert!(d.get(0, 1) < d.get(0, 2)); // above the bar vs below it
+//! ```
 
 mod condensed;
 mod distance_options;
 mod error;
+mod interaction_mesh;
 mod join;
 mod pairwise;
 mod pool;
@@ -54,6 +86,7 @@ mod trajectories;
 pub use condensed::{CondensedMatrix, Element, condensed_index, condensed_len};
 pub use distance_options::{DEFAULT_JOIN_REL_TOLERANCE, DEFAULT_MAX_BYTES, DistanceOptions};
 pub use error::{End, TrajDistanceError};
+pub use interaction_mesh::InteractionMesh;
 pub use join::{JoinCounts, JoinMode, count_joined_pairs};
 pub use pairwise::pairwise_trajectory_distances;
 pub use preprocess::Preprocess;
