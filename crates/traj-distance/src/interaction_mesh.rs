@@ -27,9 +27,9 @@ use crate::pool::local_pool;
 /// with velocities `[L_q1, ..., L_qK, V_q1, ..., V_qK]` (`D = 6K`). The Laplace coordinates of kept points are
 /// always computed over the mesh of **all** `P` points.
 ///
-/// Velocities (as in the authors' notebook): finite differences of the Laplace coordinates along the knots, in
-/// units of one knot (multiply by `1 / dt` for physical units), then smoothed by a centred box filter of odd width
-/// `w`:
+/// Velocities (appended as in the authors' notebook; the difference scheme and edge handling below are this
+/// crate's own, fixed choice): finite differences of the Laplace coordinates along the knots, in units of one knot
+/// (multiply by `1 / dt` for physical units), then smoothed by a centred box filter of odd width `w`:
 /// 1. raw differences: `v_k = (L_{k+1} - L_{k-1}) / 2` for interior knots, one-sided `v_0 = L_1 - L_0` and
 ///    `v_{T-1} = L_{T-1} - L_{T-2}` at the ends (as `numpy.gradient`);
 /// 2. box filter: `V_k` is the mean of `v_j` over `j in [k - h, k + h]` intersected with `[0, T - 1]`, `h =
@@ -131,7 +131,7 @@ impl InteractionMesh {
 
     /// Appends velocities smoothed by a centred box filter of odd width `box_width >= 1` (see the type docs).
     pub fn velocities(mut self, box_width: usize) -> Result<Self, TrajDistanceError> {
-        if box_width % 2 == 0 {
+        if box_width.is_multiple_of(2) {
             return Err(TrajDistanceError::InvalidOption {
                 name: "velocities",
                 reason: format!("box width {box_width}; must be odd (a centred window) and >= 1"),
