@@ -117,7 +117,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     params
                         .alphas
                         .iter()
-                        .position(|&a| a == h.step)
+                        .position(|&a| a == boxfddp::DdpIteration::of(h).step)
                         .map_or(1, |k| k + 1)
                 } else {
                     params.alphas.len()
@@ -152,7 +152,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             first.iterations,
             first.converged,
             first.cost,
-            first.stop,
+            boxfddp::DdpStats::of(&first).stop,
             all.join(",")
         )?;
         out.flush()?;

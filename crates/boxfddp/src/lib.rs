@@ -53,12 +53,14 @@ mod kkt;
 mod params;
 mod simd;
 mod solver;
+mod stats;
 mod workspace;
 
 pub use box_qp::{BoxQp, BoxQpFailure};
 pub use error::BoxFddpError;
 pub use params::{BoxQpParams, DdpVariant, SolverParams, StationarityTest, ValidParams};
 pub use solver::DdpSolver;
+pub use stats::{DdpIteration, DdpStall, DdpStats};
 
 /// The solver's former name (it serves DDP, FDDP, BoxDDP and BoxFDDP alike, as [`DdpVariant`] chooses).
 #[deprecated(note = "renamed `DdpSolver`")]

@@ -8,6 +8,7 @@ use crate::backward_pass::{BoxOptions, backward_pass, calc, calc_diff};
 use crate::dense::{self, dot};
 use crate::forward_pass::forward_pass;
 use crate::kkt::projected_gradient;
+use crate::stats::{DdpIteration, DdpStall, DdpStats};
 use crate::workspace::Workspace;
 use crate::{BoxFddpError, BoxQp, DdpVariant, SolverParams, ValidParams};
 
@@ -136,20 +137,23 @@ fn run(
     let increase = |preg: f64| (preg * p.reg_incfactor).min(p.reg_max);
     let decrease = |preg: f64| (preg / p.reg_decfactor).max(p.reg_min);
 
-    let finish =
-        |ws: &Workspace, cost, iterations, reason: StopReason, stop, preg, ffeas| Solution {
-            trajectory: Trajectory {
-                xs: ws.xs.clone(),
-                us: ws.us.clone(),
-            },
-            cost,
-            iterations,
-            converged: reason == StopReason::Converged,
+    let finish = |ws: &Workspace, cost, iterations, reason, stop, preg, ffeas, stall| Solution {
+        trajectory: Trajectory {
+            xs: ws.xs.clone(),
+            us: ws.us.clone(),
+        },
+        cost,
+        iterations,
+        converged: reason == StopReason::Converged,
+        reason,
+        metrics: DdpStats {
             stop,
-            reason,
             preg,
             ffeas,
-        };
+            stall,
+        }
+        .metrics(),
+    };
 
     for iter in 0..p.max_iter {
         // Direction, retried with more regularisation while the backward pass fails.
@@ -170,6 +174,7 @@ fn run(
                             stop,
                             preg,
                             ffeas,
+                            None,
                         );
                     }
                 }
@@ -184,10 +189,11 @@ fn run(
                             ws,
                             cost,
                             iterations,
-                            StopReason::BackwardPassFailed,
+                            StopReason::Stalled,
                             stop,
                             preg,
                             ffeas,
+                            Some(DdpStall::BackwardPass),
                         );
                     }
                 }
@@ -244,10 +250,11 @@ fn run(
                     ws,
                     cost,
                     iterations,
-                    StopReason::RegularisationLimit,
+                    StopReason::Stalled,
                     stop,
                     preg,
                     ffeas,
+                    Some(DdpStall::LineSearch),
                 );
             }
         }
@@ -256,14 +263,17 @@ fn run(
         observer.observe(&IterationInfo {
             iter,
             cost,
-            stop,
-            step: steplength,
             accepted,
-            preg,
-            ffeas,
-            d1: imp.d1,
-            d2: imp.d2,
-            stationarity,
+            metrics: DdpIteration {
+                stop,
+                step: steplength,
+                preg,
+                ffeas,
+                d1: imp.d1,
+                d2: imp.d2,
+                stationarity,
+            }
+            .metrics(),
         });
         if was_feasible && stop < p.th_stop {
             return finish(
@@ -274,6 +284,7 @@ fn run(
                 stop,
                 preg,
                 ffeas,
+                None,
             );
         }
     }
@@ -285,6 +296,7 @@ fn run(
         stop,
         preg,
         ffeas,
+        None,
     )
 }
 

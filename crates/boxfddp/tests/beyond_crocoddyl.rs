@@ -1,7 +1,7 @@
 //! What the project's solver adds to Crocoddyl 3.2.1's: the stationarity test, the projection of the guess,
 //! interior feedback and the box QP while infeasible (`SolverParams::new`), against the paper's problems.
 
-use boxfddp::{DdpSolver, DdpVariant, SolverParams, StationarityTest};
+use boxfddp::{DdpIteration, DdpSolver, DdpVariant, SolverParams, StationarityTest};
 use dynamics::{QuadrotorTask, paper_quadrotor_problem};
 use ocp_core::nalgebra::DVector;
 use ocp_core::{InitialGuess, Recorder, Solver, StopReason};
@@ -83,7 +83,7 @@ fn the_stationarity_test_stops_at_a_kkt_point_and_reports_it() {
     DdpSolver::new(probe.check().unwrap())
         .solve(&problem, &at_solution, &mut rec)
         .unwrap();
-    let at = rec.history[0].stationarity;
+    let at = DdpIteration::of(&rec.history[0]).stationarity;
     assert!(at.is_finite() && at > 0.0);
     // ...is met by a tolerance just above it before any iteration.
     let params = SolverParams {
@@ -113,12 +113,20 @@ fn the_stationarity_test_stops_at_a_kkt_point_and_reports_it() {
         .unwrap();
     // A tolerance no iterate meets changes nothing: Crocoddyl's iterations and cost.
     assert_eq!((s2.iterations, s2.cost), (s.iterations, s.cost));
-    assert!(rec.history.iter().all(|i| i.stationarity.is_finite()));
-    assert!(rec.history[0].stationarity > 1.0);
+    assert!(
+        rec.history
+            .iter()
+            .all(|i| DdpIteration::of(i).stationarity.is_finite())
+    );
+    assert!(DdpIteration::of(&rec.history[0]).stationarity > 1.0);
     // Without the test the value is not computed.
     let mut rec = Recorder::default();
     croc.solve(&problem, &guess, &mut rec).unwrap();
-    assert!(rec.history.iter().all(|i| i.stationarity.is_nan()));
+    assert!(
+        rec.history
+            .iter()
+            .all(|i| DdpIteration::of(i).stationarity.is_nan())
+    );
 }
 
 #[test]
@@ -144,7 +152,7 @@ fn a_guess_outside_the_bounds_is_projected_first() {
             .all(|u| u.iter().all(|&v| (0.0..=5.0).contains(&v)))
     );
     // Clamping made the guess infeasible: the first linearisation has gaps.
-    assert!(rec.history[0].ffeas > 0.0);
+    assert!(DdpIteration::of(&rec.history[0]).ffeas > 0.0);
 }
 
 #[test]

@@ -83,7 +83,12 @@ fn nan_rollouts_end_with_a_reason_not_a_panic() {
         let mut solver = DdpSolver::with_defaults(variant);
         let s = solver.solve(&problem, &guess, &mut NoObserver).unwrap();
         assert!(!s.converged, "{variant:?}");
-        assert_eq!(s.reason, StopReason::RegularisationLimit, "{variant:?}");
+        assert_eq!(s.reason, StopReason::Stalled, "{variant:?}");
+        assert_eq!(
+            boxfddp::DdpStats::of(&s).stall,
+            Some(boxfddp::DdpStall::LineSearch),
+            "{variant:?}"
+        );
         assert!(s.cost.is_finite());
         assert!(s.trajectory.xs.iter().all(|x| x[0].is_finite()));
     }

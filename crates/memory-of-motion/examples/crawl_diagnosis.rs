@@ -11,7 +11,7 @@
 #![allow(clippy::print_stdout)]
 
 use anyhow::{Result, bail};
-use boxfddp::{DdpSolver, DdpVariant, SolverParams, StationarityTest};
+use boxfddp::{DdpIteration, DdpSolver, DdpVariant, SolverParams, StationarityTest};
 use memory_of_motion::families::QuadrotorMazeFamily;
 use memory_of_motion::{Method, ProblemFamily, WarmStartModel, test_starts};
 use ocp_core::nalgebra::{DMatrix, DVector};
@@ -56,12 +56,13 @@ fn residuals(
     out
 }
 
+/// Each iteration, with the solver's numbers typed.
 #[derive(Default)]
-struct Log(Vec<IterationInfo>);
+struct Log(Vec<(IterationInfo, DdpIteration)>);
 
 impl Observer for Log {
     fn observe(&mut self, i: &IterationInfo) {
-        self.0.push(*i);
+        self.0.push((*i, DdpIteration::of(i)));
     }
 }
 
@@ -161,21 +162,25 @@ fn main() -> Result<()> {
             .flat_map(|u| u.iter())
             .filter(|&&v| v != lb && v != ub && (v - lb < 1e-3 || ub - v < 1e-3))
             .count();
-        let rejected = log.0.iter().filter(|i| !i.accepted).count();
-        let full = log.0.iter().filter(|i| i.accepted && i.step == 1.0).count();
+        let rejected = log.0.iter().filter(|(i, _)| !i.accepted).count();
+        let full = log
+            .0
+            .iter()
+            .filter(|(i, d)| i.accepted && d.step == 1.0)
+            .count();
         println!(
             "{name:>14}: {} iterations, cost {:.8}, converged {}, reason {:?}, rejected line searches {rejected}, full steps {full}, controls at a bound {at}, within 1e-3 of one {near}, last stationarity {:.2e}",
             s.iterations,
             s.cost,
             s.converged,
             s.reason,
-            log.0.last().map_or(f64::NAN, |i| i.stationarity)
+            log.0.last().map_or(f64::NAN, |(_, d)| d.stationarity)
         );
         if std::env::var_os("TRACE_CSV").is_some() && trace == name {
-            for i in &log.0 {
+            for (i, d) in &log.0 {
                 println!(
                     "csv,{index},{},{:.12},{:.6e},{:.6e},{},{:.4},{:.3e},{:.12}",
-                    i.iter, i.cost, i.stop, i.stationarity, i.accepted, i.step, i.ffeas, s.cost
+                    i.iter, i.cost, d.stop, d.stationarity, i.accepted, d.step, d.ffeas, s.cost
                 );
             }
             continue;
@@ -184,19 +189,19 @@ fn main() -> Result<()> {
             for (t, i, u, g, r) in residuals(&problem, &s.trajectory.xs, &s.trajectory.us) {
                 println!("    residual knot {t} control {i}: u {u:.6e} g {g:.4e} r {r:.4e}");
             }
-            for i in &log.0 {
+            for (i, d) in &log.0 {
                 println!(
                     "    {:4} cost {:.8} stop {:.2e} step {:.4} acc {:5} preg {:.0e} gap {:.1e} kkt {:.2e} d1 {:.2e} d2 {:.2e}",
                     i.iter,
                     i.cost,
-                    i.stop,
-                    i.step,
+                    d.stop,
+                    d.step,
                     i.accepted,
-                    i.preg,
-                    i.ffeas,
-                    i.stationarity,
-                    i.d1,
-                    i.d2
+                    d.preg,
+                    d.ffeas,
+                    d.stationarity,
+                    d.d1,
+                    d.d2
                 );
             }
         }

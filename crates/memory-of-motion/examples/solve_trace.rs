@@ -20,9 +20,10 @@ struct Printer;
 impl Observer for Printer {
     fn observe(&mut self, i: &IterationInfo) {
         if i.iter < 40 || i.iter.is_multiple_of(50) {
+            let d = boxfddp::DdpIteration::of(i);
             println!(
                 "{:4}  cost {:.6}  stop {:.2e}  step {:.4}  accepted {:5}  reg {:.0e}  gap {:.1e}",
-                i.iter, i.cost, i.stop, i.step, i.accepted, i.preg, i.ffeas
+                i.iter, i.cost, d.stop, d.step, i.accepted, d.preg, d.ffeas
             );
         }
     }

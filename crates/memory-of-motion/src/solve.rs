@@ -23,9 +23,9 @@ pub struct SolveReport {
     pub cost: f64,
     /// Final stopping criterion `|d1 + d2/2|`.
     pub stop: f64,
-    /// Why the solve ended (`converged`, `max_iterations`, `backward_pass_failed`, `regularisation_limit`).
+    /// Why the solve ended (`converged`, `max_iterations`, `stalled`).
     pub reason: ocp_core::StopReason,
-    /// The reason in words.
+    /// The reason in words (for a stalled solve: where it stalled).
     pub reason_text: &'static str,
     /// Final regularisation.
     pub preg: f64,
@@ -225,14 +225,17 @@ pub fn solve(req: &SolveRequest, observer: &mut dyn Observer) -> Result<SolveRep
     params.max_iter = req.max_iter;
     let mut solver = DdpSolver::new(params.check()?);
     let s = solver.solve(&problem, &guess, observer)?;
+    let stats = boxfddp::DdpStats::of(&s);
     Ok(SolveReport {
         converged: s.converged,
         iterations: s.iterations,
         cost: s.cost,
-        stop: s.stop,
+        stop: stats.stop,
         reason: s.reason,
-        reason_text: s.reason.describe(),
-        preg: s.preg,
+        reason_text: stats
+            .stall
+            .map_or_else(|| s.reason.describe(), boxfddp::DdpStall::describe),
+        preg: stats.preg,
         xs: s.trajectory.xs_rows(),
         us: s.trajectory.us_rows(),
     })

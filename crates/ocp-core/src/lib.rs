@@ -9,7 +9,11 @@
 //! - [`ControlBounds`]: box bounds on controls, checked once.
 //! - [`Problem`]: `x0`, the running models ([`RunningModel`]) and the terminal cost, checked once.
 //! - [`Trajectory`], [`InitialGuess`] (cold, rollout of controls, or states + controls with gaps).
-//! - [`Solver`] and [`Solution`]; [`Observer`]s see every iteration ([`Recorder`], [`VerbosePrinter`]).
+//! - [`Solver`] and [`Solution`]; [`Observer`]s see every iteration ([`IterationInfo`]; [`Recorder`],
+//!   [`VerbosePrinter`]). Both hold what every solver has (cost, iterations, convergence, a [`StopReason`]
+//!   from a small generic set) and the solver's own numbers by name in [`Metrics`] (argmin's key-value
+//!   metrics; boxfddp documents its names and gives typed views), so another solver family (an SQP, an
+//!   augmented-Lagrangian iLQR) reports through the same types.
 //! - [`finite_diff`]: checks any model's analytic derivatives against central differences.
 //!
 //! Models are shared and immutable; every buffer they write into is preallocated by the caller (Crocoddyl's
@@ -75,6 +79,7 @@
 mod bounds;
 mod error;
 pub mod finite_diff;
+mod metrics;
 mod model;
 mod observer;
 mod problem;
@@ -83,6 +88,7 @@ mod trajectory;
 
 pub use bounds::ControlBounds;
 pub use error::OcpError;
+pub use metrics::{MAX_METRICS, Metrics};
 pub use model::{Cost, CostDerivatives, Dynamics, TerminalCost, TerminalDerivatives};
 pub use nalgebra;
 pub use observer::{IterationInfo, NoObserver, Observer, ObserverMode, Recorder, VerbosePrinter};

@@ -2,37 +2,22 @@
 
 use std::io::Write;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-/// What a solver reports after each completed iteration.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+use crate::Metrics;
+
+/// What a solver reports after each completed iteration: what every solver has, and the solver's own
+/// numbers in [`IterationInfo::metrics`] (boxfddp: the stopping value, step, regularisation, gaps...).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct IterationInfo {
     /// Iteration index, from 0.
     pub iter: usize,
-    /// Cost of the current iterate after the line search.
+    /// Cost of the current iterate after the iteration.
     pub cost: f64,
-    /// Stopping criterion `|d1 + d2/2|` (expected improvement of a full step).
-    pub stop: f64,
-    /// Accepted step length (the smallest one tried when none was accepted).
-    pub step: f64,
-    /// Whether a step was accepted.
+    /// Whether the iteration changed the iterate (a step was accepted).
     pub accepted: bool,
-    /// Regularisation after its update.
-    pub preg: f64,
-    /// Largest gap (infinity norm) at the linearisation point.
-    pub ffeas: f64,
-    /// Linear term `d1` of the expected improvement.
-    pub d1: f64,
-    /// Quadratic term `d2` of the expected improvement.
-    pub d2: f64,
-    /// Largest projected control gradient of the Lagrangian at the linearisation point, when the solver
-    /// computes it (boxfddp's stationarity test), else NaN.
-    #[serde(default = "nan")]
-    pub stationarity: f64,
-}
-
-fn nan() -> f64 {
-    f64::NAN
+    /// The solver's own numbers, by name (documented by the solver).
+    pub metrics: Metrics,
 }
 
 /// How often an observer wants to hear about iterations.
@@ -112,7 +97,8 @@ impl Observer for Recorder {
     }
 }
 
-/// Writes a Crocoddyl-style table row per observed iteration to a writer (e.g. `std::io::stderr()`).
+/// Writes a table row per observed iteration to a writer (e.g. `std::io::stderr()`): the iteration, whether
+/// it was accepted, the cost, then the solver's metrics in its order (boxfddp: Crocoddyl's columns).
 ///
 /// Write errors are ignored: logging never stops a solve.
 #[derive(Debug)]
@@ -140,17 +126,23 @@ impl<W: Write> Observer for VerbosePrinter<W> {
             return;
         }
         if self.rows.is_multiple_of(10) {
-            let _ = writeln!(
-                self.out,
-                "iter  cost          stop          step      preg      ffeas"
-            );
+            let mut header = String::from("iter  accepted  cost        ");
+            for (name, _) in info.metrics.iter() {
+                header.push_str(&format!("  {name:<10}"));
+            }
+            let _ = writeln!(self.out, "{}", header.trim_end());
         }
         self.rows += 1;
-        let _ = writeln!(
-            self.out,
-            "{:4}  {:.6e}  {:.6e}  {:.4e}  {:.2e}  {:.2e}",
-            info.iter, info.cost, info.stop, info.step, info.preg, info.ffeas
+        let mut row = format!(
+            "{:4}  {:8}  {:.6e}",
+            info.iter,
+            if info.accepted { "yes" } else { "no" },
+            info.cost
         );
+        for (_, value) in info.metrics.iter() {
+            row.push_str(&format!("  {value:.4e}"));
+        }
+        let _ = writeln!(self.out, "{row}");
     }
 }
 

@@ -2,59 +2,48 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{InitialGuess, Observer, Problem, Trajectory};
+use crate::{InitialGuess, Metrics, Observer, Problem, Trajectory};
 
-/// Why a solve ended.
+/// Why a solve ended: the reasons every solver has. A solver's own account of a stall (which part failed)
+/// is in its [`Solution::metrics`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
-    /// The stopping criterion fell below its threshold after a step from a feasible iterate.
+    /// The solver's convergence test was met.
     Converged,
     /// The iteration limit was reached.
     MaxIterations,
-    /// The backward pass kept failing (Cholesky failure or non-finite values) until the regularisation hit
-    /// its maximum.
-    BackwardPassFailed,
-    /// Line searches kept failing (tiny or rejected steps, or non-finite rollouts) until the regularisation
-    /// hit its maximum.
-    RegularisationLimit,
+    /// The solver could make no further progress (e.g. DDP with its regularisation at the maximum).
+    Stalled,
 }
 
 impl StopReason {
     /// A sentence for people.
     pub fn describe(self) -> &'static str {
         match self {
-            Self::Converged => "converged: expected improvement below the stopping threshold",
+            Self::Converged => "converged: the convergence test was met",
             Self::MaxIterations => "iteration limit reached",
-            Self::BackwardPassFailed => {
-                "backward pass failed (non-positive-definite Quu or non-finite values) with the regularisation at its maximum"
-            }
-            Self::RegularisationLimit => {
-                "line search failed repeatedly (tiny steps or non-finite rollouts) with the regularisation at its maximum"
-            }
+            Self::Stalled => "stalled: no further progress possible",
         }
     }
 }
 
-/// The result of a solve. A solve that fails to converge still returns its last iterate.
+/// The result of a solve: what every solver has, and the solver's own numbers in [`Solution::metrics`]. A
+/// solve that fails to converge still returns its last iterate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
     /// Last accepted iterate.
     pub trajectory: Trajectory,
-    /// Total cost of `trajectory` (as the solver accounts it, gaps aside).
+    /// Total cost of `trajectory` (as the solver accounts it).
     pub cost: f64,
     /// Completed iterations (the number of observer calls).
     pub iterations: usize,
-    /// Whether the stopping criterion was met.
+    /// Whether the convergence test was met.
     pub converged: bool,
-    /// Last value of the stopping criterion.
-    pub stop: f64,
     /// Why the solve ended.
     pub reason: StopReason,
-    /// Regularisation at the end.
-    pub preg: f64,
-    /// Largest gap (infinity norm) at the last linearisation point.
-    pub ffeas: f64,
+    /// The solver's own statistics at the end, by name (documented by the solver).
+    pub metrics: Metrics,
 }
 
 /// A trajectory optimiser.
