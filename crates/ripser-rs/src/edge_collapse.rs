@@ -19,6 +19,10 @@ use std::sync::{Mutex, MutexGuard, RwLock};
 
 use rayon::prelude::*;
 
+mod batch_sync;
+
+use batch_sync::{Barrier, Shared, lock, read, test_batch, write};
+
 use crate::error::RipserError;
 use crate::value::Value;
 
@@ -538,107 +542,6 @@ fn collapse_in_pool<V: Value>(
         sync.epoch.fetch_add(1, Ordering::AcqRel);
     });
     kept
-}
-
-/// The graph and the batch's bookkeeping: written by the committing thread between batches,
-/// read by every thread during a batch's tests.
-struct Shared {
-    g: Graph,
-    hint: Vec<usize>,
-    /// Position in the batch of the first edge at each vertex (`u32::MAX`: none).
-    first_pos: Vec<u32>,
-    /// Head of each vertex's list of batch edges in `touch` (`u32::MAX`: none).
-    head: Vec<u32>,
-    /// (position, other endpoint, next) of the batch edges at a vertex.
-    touch: Vec<(u32, u32, u32)>,
-    start: usize,
-    end: usize,
-}
-
-/// A spinning barrier: the committing thread bumps `epoch` to start a batch and waits for
-/// `done` helpers.
-struct Barrier {
-    epoch: AtomicU64,
-    done: AtomicUsize,
-    stop: AtomicBool,
-}
-
-/// Spins this many rounds before yielding the core (more threads than cores must still progress).
-const SPINS: u32 = 1 << 12;
-
-impl Barrier {
-    /// Waits until the epoch differs from `seen`; returns the new one.
-    fn wait_epoch(&self, seen: u64) -> u64 {
-        let mut spins = 0u32;
-        loop {
-            let e = self.epoch.load(Ordering::Acquire);
-            if e != seen {
-                return e;
-            }
-            spin(&mut spins);
-        }
-    }
-    /// Waits until `k` helpers are done with the batch.
-    fn wait_done(&self, k: usize) {
-        let mut spins = 0u32;
-        while self.done.load(Ordering::Acquire) < k {
-            spin(&mut spins);
-        }
-    }
-}
-
-#[inline]
-fn spin(spins: &mut u32) {
-    if *spins < SPINS {
-        *spins += 1;
-        std::hint::spin_loop();
-    } else {
-        std::thread::yield_now();
-    }
-}
-
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-fn read<T>(m: &RwLock<T>) -> std::sync::RwLockReadGuard<'_, T> {
-    m.read().unwrap_or_else(|e| e.into_inner())
-}
-fn write<T>(m: &RwLock<T>) -> std::sync::RwLockWriteGuard<'_, T> {
-    m.write().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Tests the edges `i ≡ t (mod threads)` of the batch against the graph at its start, into
-/// `out` (in order of `i`; `None`: refused, to be redone).
-fn test_batch<V: Value>(
-    st: &Shared,
-    edges: &[(u32, u32, V)],
-    t: usize,
-    threads: usize,
-    sc: &mut Scratch,
-    out: &mut Vec<Option<Decision>>,
-) {
-    let chunk = &edges[st.start..st.end];
-    let n = st.g.n;
-    for i in (t..chunk.len()).step_by(threads) {
-        let (a, b, d) = chunk[i];
-        let (a, b) = (a as usize, b as usize);
-        if (st.first_pos[a] as usize) < i || (st.first_pos[b] as usize) < i {
-            out.push(None);
-            continue;
-        }
-        let guard = BatchGuard {
-            i,
-            first_pos: &st.first_pos,
-            head: &st.head,
-            touch: &st.touch,
-        };
-        let h = if st.hint[a] < n {
-            st.hint[a]
-        } else {
-            st.hint[b]
-        };
-        out.push(decide(&st.g, sc, a, b, d.key(), h, &guard).ok());
-    }
 }
 
 #[cfg(test)]
