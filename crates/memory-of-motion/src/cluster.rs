@@ -299,6 +299,7 @@ mod tests {
     }
 
     /// Issue 15: labels of 2^32 and `usize::MAX` are clean errors (the latter overflowed `max + 1`).
+    /// Fixed in 341cf2b.
     #[test]
     fn huge_labels_are_errors_not_panics() {
         assert!(check_labels(&[0, 1 << 32], 2).is_err());

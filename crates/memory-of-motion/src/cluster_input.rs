@@ -332,6 +332,7 @@ mod tests {
     }
 
     /// Issue 15: a `.npy` file with bytes after its array was read as if they were not there.
+    /// Fixed in db9998b.
     #[test]
     fn npy_with_trailing_bytes_is_refused() {
         let data = [0.0; 12];
@@ -354,6 +355,7 @@ mod tests {
     }
 
     /// Issue 15: a value beyond the f32 range was reported by the segment matrix's internal index.
+    /// Fixed in db9998b.
     #[test]
     fn value_beyond_the_f32_range_is_named_by_trajectory_knot_and_dimension() {
         let mut data: Vec<f64> = (0..2 * 3 * 2).map(f64::from).collect();

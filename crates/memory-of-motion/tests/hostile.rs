@@ -401,6 +401,7 @@ fn warmstart(model: &Path, x0: &str) -> (i32, String, String) {
 
 /// Issue 15: a model file with a valid checksum whose family name claims 2^62 bytes aborted
 /// `mom warmstart` with "memory allocation of 4611686018427387904 bytes failed".
+/// Fixed in a8da2f8.
 #[test]
 fn crafted_model_string_length_of_2_pow_62_is_an_error_not_an_abort() {
     let (header, payload) = split_model(&std::fs::read(trained_model()).unwrap());
@@ -418,6 +419,7 @@ fn crafted_model_string_length_of_2_pow_62_is_an_error_not_an_abort() {
 }
 
 /// Issue 15: a model header naming another family than its payload's was ignored.
+/// Fixed in db9998b.
 #[test]
 fn model_header_family_differing_from_its_payload_is_refused() {
     let (mut header, payload) = split_model(&std::fs::read(trained_model()).unwrap());
@@ -432,6 +434,7 @@ fn model_header_family_differing_from_its_payload_is_refused() {
 }
 
 /// Issue 15: `mom warmstart ... > /dev/full` panicked (exit 101).
+/// Fixed in 341cf2b.
 #[test]
 fn warmstart_to_dev_full_is_a_clear_error_not_a_panic() {
     let out = Command::new(env!("CARGO_BIN_EXE_mom"))
@@ -447,6 +450,7 @@ fn warmstart_to_dev_full_is_a_clear_error_not_a_panic() {
 
 /// Issue 15: a start far outside the training range gave predicted controls around 1e301; they are clamped
 /// to the bounds, with a warning naming the dimension.
+/// Fixed in db9998b.
 #[test]
 fn far_out_of_range_x0_gives_clamped_controls_and_a_warning() {
     let (code, out, err) = warmstart(&trained_model(), "1e300,0,0,0");
@@ -483,6 +487,7 @@ fn edited_dataset(
 
 /// Issue 15: a dataset with a NaN cost, a start index beyond its starts or an unknown family trained (the
 /// last failed only at `warmstart --solve`).
+/// Fixed in db9998b.
 #[test]
 fn nan_cost_bad_start_index_and_unknown_family_are_refused_at_training() {
     let dir = TempDir::new("silent");
@@ -522,6 +527,7 @@ fn labels_file(dir: &TempDir, labels: &[u64]) -> PathBuf {
 }
 
 /// Issue 15: a label of 2^32 aborted `mom train` (a vector of 2^32 classes was allocated).
+/// Fixed in 341cf2b.
 #[test]
 fn label_of_2_pow_32_is_a_clean_error_naming_the_labels_file() {
     let dir = TempDir::new("labels");
@@ -544,6 +550,7 @@ fn label_of_2_pow_32_is_a_clean_error_naming_the_labels_file() {
 
 /// Issue 15: one-member classes failed at training with "too few samples for a validation split"; their
 /// experts now train without a validation split, and the command says which classes those are.
+/// Fixed in db9998b.
 #[test]
 fn one_member_classes_train_without_a_validation_split() {
     let dir = TempDir::new("tiny-classes");
@@ -582,6 +589,7 @@ fn npy(dir: &TempDir, name: &str, data: &[f64], shape: &[u64], extra: &[u8]) -> 
 
 /// Issue 15: `mom cluster` accepted `--dims 0,0,1`, `--cutoff-ratio 2`, a `.npy` with trailing bytes, and
 /// reported a value beyond the f32 range by the segment matrix's index.
+/// Fixed in db9998b.
 #[test]
 fn cluster_refuses_repeated_dims_bad_ratio_trailing_bytes_and_huge_values() {
     let dir = TempDir::new("cluster-silent");
@@ -619,6 +627,7 @@ fn cluster_refuses_repeated_dims_bad_ratio_trailing_bytes_and_huge_values() {
 }
 
 /// Issue 15: `mom solve ... | head -c 10` panicked; like a closed pipe it ends quietly with 141.
+/// Fixed in 341cf2b; the test's own race (the pipe closed after the child had written) fixed in ae24eff.
 #[test]
 fn warmstart_into_a_closed_pipe_exits_quietly() {
     let out = Command::new(env!("CARGO_BIN_EXE_mom"))
@@ -636,6 +645,7 @@ fn warmstart_into_a_closed_pipe_exits_quietly() {
 /// Issue 15, found by the `dataset_decode` fuzz target: a clustered dataset whose stored clustering held a
 /// NaN (bars, lifetimes, the join tolerance) or options that cannot run (knot stride 0) decoded, and did not
 /// equal itself once re-encoded.
+/// Fixed in c4c2546 and e74b4fc.
 #[test]
 fn fuzz_dataset_with_nan_in_its_clustering_is_refused_or_round_trips() {
     for name in ["dataset_roundtrip_nan_clustering", "dataset_roundtrip_2"] {

@@ -278,6 +278,7 @@ fn forged(valid: &[u8], payload: &[u8]) -> Vec<u8> {
 
 /// Issue 15: a payload with a valid checksum claiming a length of 2^62 aborted the reader ("memory
 /// allocation of 4611686018427387904 bytes failed"); every position of such a length is now an error.
+/// Fixed in a8da2f8.
 #[test]
 fn crafted_length_of_2_pow_62_is_an_error_not_an_abort() {
     let dir = TempDir::new("crafted-length");

@@ -119,6 +119,7 @@ fn memory_cap_flag_stops_reduction() {
 }
 
 /// Issue 15: `ripser-rs > /dev/full` exited 1 with nothing on stderr; it now says why.
+/// Fixed in cc8264b.
 #[test]
 fn stdout_to_dev_full_says_why_on_stderr() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_ripser-rs"))
@@ -143,6 +144,7 @@ fn stdout_to_dev_full_says_why_on_stderr() {
 /// Issue 15: `0 4294967295 1.0` names 2^32 vertices; with the default cap it is refused by the estimate,
 /// with a cap raised beyond the system's memory it aborted (signal 6) at the first allocation: now exit 1
 /// with the reason. (Needs a machine that cannot reserve the 378 GB those vertices cost.)
+/// Fixed in ab336d6.
 #[test]
 fn sparse_index_near_2_pow_32_fails_cleanly_with_any_cap() {
     for cap in [None, Some("100000000")] {

@@ -53,6 +53,7 @@ proptest! {
 /// cap raised past what the system gives, 2^44 vertices were an abort at the first allocation ("memory
 /// allocation of ... bytes failed"), now an error naming the vertex count. (2^44 vertices need more than any
 /// address space, so no machine runs this for real.)
+/// Fixed in ab336d6.
 #[test]
 fn sparse_vertex_count_beyond_memory_is_an_error_not_an_abort() {
     use ripser_rs::{RipsInput, RipsOptions, RipserError, rips};

@@ -265,10 +265,11 @@ mod tests {
         assert!((d - 2f64.sqrt()).abs() < 1e-15);
     }
 
+    /// Regression: nearly parallel segments (sin(angle) ~ 6e-8) whose closest pair is at an end point of q
+    /// were off by 5e-7 with the `s = 0` shortcut alone (found by proptest); the boundary candidates of the
+    /// parallel branch get it exactly. Kept since e72891f.
     #[test]
     fn nearly_parallel_regression() {
-        // Found by proptest: sin(angle) ~ 6e-8, closest pair at an end point of q. The boundary candidates of the
-        // parallel branch get it exactly (the s = 0 shortcut alone was off by 5e-7).
         let p0 = [0.0, 0.0];
         let p1 = [0.0, -8.91704121259032];
         let q0 = [2.9172900818152603, -8.098076538860429];
