@@ -37,6 +37,17 @@ pub enum DynamicsError {
         /// The size (or index) given.
         found: usize,
     },
+    /// Inverse kinematics stopped short of its target: the iteration budget ran out, or the joint limits
+    /// (or a singularity) left no step that brings the point closer.
+    #[error(
+        "inverse kinematics did not converge: {residual} m from the target after {iterations} iterations"
+    )]
+    IkNotConverged {
+        /// The distance left between the point and its target (m).
+        residual: f64,
+        /// The iterations run.
+        iterations: usize,
+    },
 }
 
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), DynamicsError> {

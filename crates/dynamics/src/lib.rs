@@ -25,6 +25,12 @@
 //!   point on a link, [`KinematicTree::point_jacobian`], and of a link frame,
 //!   [`KinematicTree::frame_jacobian`]), writing into a [`KinematicsData`] made once, so no call
 //!   allocates. `q` holds one entry per movable joint, in file order ([`KinematicTree::joint_names`]).
+//! - [`position_ik`]: damped-least-squares inverse kinematics of a point on a link, within the joint
+//!   limits ([`IkSettings`], [`IkSolution`]).
+//! - [`ReachingScene`]: the paper's humanoid experiment, a humanoid upper body (fixed pelvis, torso
+//!   yaw-pitch-roll, a 7-joint right arm; [`HUMANOID_UPPER_BODY_URDF`]) reaching for a target behind a
+//!   horizontal [`Bar`], over it or under it ([`BarSide`]), with signed distances of its capsules against
+//!   the bar and its own torso and head from parry3d ([`Proximity`]).
 //!
 //! ```
 //! use dynamics::KinematicTree;
@@ -78,6 +84,8 @@ mod cartpole;
 mod costs;
 mod crocoddyl_cartpole;
 mod error;
+mod humanoid;
+mod inverse_kinematics;
 mod kinematic_tree;
 mod maze;
 mod pendulum;
@@ -94,6 +102,10 @@ pub use crocoddyl_cartpole::{
     CrocoddylCartpole, CrocoddylCartpoleParams, crocoddyl_cartpole_problem,
 };
 pub use error::DynamicsError;
+pub use humanoid::{
+    Bar, BarSide, HUMANOID_UPPER_BODY_URDF, Obstacle, Proximity, ReachingScene, RobotCapsule,
+};
+pub use inverse_kinematics::{IkSettings, IkSolution, position_ik};
 pub use kinematic_tree::{KinematicTree, KinematicsData};
 pub use maze::{
     AttitudeConvention, CollisionCost, CollisionJacobian, Maze, MazeRunningCost, MazeTask,
