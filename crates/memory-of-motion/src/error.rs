@@ -93,6 +93,9 @@ pub enum MomError {
         /// The planner's message.
         message: String,
     },
+    /// The joint-space planner ([`crate::joint_rrt`]) found no path.
+    #[error("joint-space planning: {0}")]
+    JointPlanning(crate::rrt_connect::PlanFailure),
     /// An array's length does not match the dimensions.
     #[error("{what} has {got} values, expected {expected}")]
     ShapeMismatch {

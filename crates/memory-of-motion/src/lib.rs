@@ -61,6 +61,7 @@ mod evaluate;
 pub mod families;
 mod family;
 mod generate;
+pub mod joint_rrt;
 mod registry;
 pub mod rrt_connect;
 pub mod shard;
