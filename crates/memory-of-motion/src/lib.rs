@@ -62,6 +62,7 @@ pub mod families;
 mod family;
 mod generate;
 pub mod joint_rrt;
+pub mod reaching;
 mod registry;
 pub mod rrt_connect;
 pub mod shard;
