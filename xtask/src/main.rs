@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 
 mod cartpole;
+mod humanoid;
 mod plots;
 mod quadrotor;
 mod scalability;
@@ -34,6 +35,10 @@ const EXPERIMENTS: &[(&str, &str)] = &[
     (
         "quadrotor",
         "quadrotor maze: dataset, six topological classes, pictures [--full] (results/quadrotor)",
+    ),
+    (
+        "humanoid",
+        "humanoid reaching: joint space vs interaction mesh, above/below the bar (results/humanoid)",
     ),
     (
         "warmstart",
@@ -188,6 +193,7 @@ fn main() -> ExitCode {
         Some("scalability") => scalability::run(&flags),
         Some("quadrotor") => quadrotor::run(&flags),
         Some("warmstart") => warmstart::run(&flags),
+        Some("humanoid") => humanoid::run(&flags),
         Some(other) => {
             eprintln!("error: unknown experiment `{other}` (try `cargo xtask help`)");
             return ExitCode::from(2);

@@ -5,7 +5,8 @@
 //! Trajectory `i` ([`generate_reaching_memory`]) draws from its own random stream (ChaCha8 stream `1 + i`
 //! of the seed), so the memory depends on the seed only, not on the threads:
 //!
-//! 1. **goal**: a seed configuration uniform within the joint limits, then the damped least-squares
+//! 1. **goal**: a seed configuration uniform in a box around the home pose within the joint limits
+//!    ([`ReachingParams::seed_spread`]), then the damped least-squares
 //!    position IK of the hand point to the target ([`dynamics::position_ik`]); kept when it converges, is
 //!    free of collisions with [`ReachingParams::goal_margin`] to spare and the arm crosses the bar's plane
 //!    ([`dynamics::ReachingScene::bar_side`] is not `None`); else a new seed, up to
@@ -52,11 +53,18 @@ pub struct ReachingParams {
     pub shortcut_attempts: usize,
     /// IK seeds (and plans) tried per trajectory before giving up.
     pub max_goal_attempts: usize,
+    /// Where IK seeds are drawn: joint `j` uniform in `home_j +- seed_spread * range_j / 2`, cut to the
+    /// limits (`range_j` the joint's range); 1 or more: uniform within the whole limits when home is
+    /// central.
+    pub seed_spread: f64,
 }
 
 impl Default for ReachingParams {
     /// 100 trajectories of 200 knots, seed 0, 1 thread, the default IK, a 1 cm goal margin, paths not
-    /// touching, resolution 0.02 rad, 20 000 samples, 200 shortcut attempts, 400 goal attempts.
+    /// touching, resolution 0.02 rad, 20 000 samples, 200 shortcut attempts, 400 goal attempts, IK seeds
+    /// within 30 % of each joint's range around home (about a third of the goals then pass above the
+    /// bar; seeds uniform over the whole limits, `seed_spread = 1`, give goals in wild postures whose
+    /// straight-line motions sweep the hand far round, see `docs/humanoid.md`).
     fn default() -> Self {
         Self {
             n_trajectories: 100,
@@ -70,6 +78,7 @@ impl Default for ReachingParams {
             max_samples: 20_000,
             shortcut_attempts: 200,
             max_goal_attempts: 400,
+            seed_spread: 0.3,
         }
     }
 }
@@ -144,6 +153,9 @@ fn check_params(p: &ReachingParams) -> Result<(), MomError> {
     }
     if !(p.goal_margin.is_finite() && p.path_margin.is_finite()) {
         return bad("margin", "must be finite");
+    }
+    if !(p.seed_spread.is_finite() && p.seed_spread > 0.0) {
+        return bad("seed_spread", "must be positive and finite");
     }
     if p.max_goal_attempts == 0 {
         return bad("max_goal_attempts", "must be at least 1");
@@ -222,7 +234,15 @@ fn one_trajectory(
     index: usize,
 ) -> Result<OneTrajectory, MomError> {
     let tree = scene.tree();
-    let (lo, hi) = (tree.lower_limits(), tree.upper_limits());
+    let (lower, upper) = (tree.lower_limits(), tree.upper_limits());
+    let home = scene.home();
+    let half = |j: usize| 0.5 * params.seed_spread * (upper[j] - lower[j]);
+    let lo: Vec<f64> = (0..lower.len())
+        .map(|j| (home[j] - half(j)).max(lower[j]))
+        .collect();
+    let hi: Vec<f64> = (0..upper.len())
+        .map(|j| (home[j] + half(j)).min(upper[j]))
+        .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     rng.set_stream(1 + index as u64);
     let mut data = scene.data();
