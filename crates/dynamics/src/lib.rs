@@ -30,7 +30,8 @@
 //! - [`ReachingScene`]: the paper's humanoid experiment, a humanoid upper body (fixed pelvis, torso
 //!   yaw-pitch-roll, a 7-joint right arm; [`HUMANOID_UPPER_BODY_URDF`]) reaching for a target behind a
 //!   horizontal [`Bar`], over it or under it ([`BarSide`]), with signed distances of its capsules against
-//!   the bar and its own torso and head from parry3d ([`Proximity`]).
+//!   the bar and its own torso and head from parry3d ([`Proximity`]); [`humanoid_reach_problem`], its
+//!   kinematic reaching OCP (joint velocities within the URDF's limits, a smooth collision penalty).
 //!
 //! ```
 //! use dynamics::KinematicTree;
@@ -85,6 +86,7 @@ mod costs;
 mod crocoddyl_cartpole;
 mod error;
 mod humanoid;
+mod humanoid_reach;
 mod inverse_kinematics;
 mod kinematic_tree;
 mod maze;
@@ -104,6 +106,10 @@ pub use crocoddyl_cartpole::{
 pub use error::DynamicsError;
 pub use humanoid::{
     Bar, BarSide, HUMANOID_UPPER_BODY_URDF, Obstacle, Proximity, ReachingScene, RobotCapsule,
+};
+pub use humanoid_reach::{
+    JointVelocity, ReachPenalty, ReachRunningCost, ReachTask, ReachTerminalCost,
+    humanoid_reach_problem, velocity_limits,
 };
 pub use inverse_kinematics::{IkSettings, IkSolution, position_ik};
 pub use kinematic_tree::{KinematicTree, KinematicsData};
