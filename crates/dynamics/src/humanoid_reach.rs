@@ -5,8 +5,12 @@
 //! - **Control**: joint velocities `u`, bounded by the URDF's velocity limits (`<limit velocity>`,
 //!   [`velocity_limits`]).
 //! - **Dynamics** ([`JointVelocity`]): explicit Euler, `q' = q + dt u`, Jacobians `I` and `dt I`.
-//! - **Running cost** ([`ReachRunningCost`]): `dt (w_u |u|^2 + rho phi(q)^2)`.
-//! - **Terminal cost** ([`ReachTerminalCost`]): `w_T |hand(q_T) - target|^2 + rho phi(q_T)^2`.
+//! - **Running cost** ([`ReachRunningCost`]): `dt (w_u |u|^2 + rho phi(q)^2 + w_q lim(q))`.
+//! - **Terminal cost** ([`ReachTerminalCost`]): `w_T |hand(q_T) - target|^2 + rho phi(q_T)^2 + w_q lim(q_T)`.
+//!
+//! `lim(q) = sum max(0, q_j - hi_j)^2 + max(0, lo_j - q_j)^2` keeps the joints within their position
+//! limits (the limits moved 0.02 rad inside; the kinematics alone would let the solver leave them: the
+//! first reaches tried went up to 0.2 rad past the torso's limits).
 //!
 //! The collision penalty is the project's (as the maze's): `phi(q) = sum (1 - d / m)^2` over the scene's
 //! checked pairs ([`ReachingScene::proximities`]: every body against the bar, the arm's bodies against the
@@ -26,7 +30,7 @@
 //! (smooth motions, small beside the goal term); `w_T = 1e4` (2 cm of error costs 4, the whole effort of
 //! a typical reach about 1); `rho = 100` and a margin of 3 cm (the penalty is then `rho` at contact and
 //! rises steeply inside a body, while a pose 3 cm clear pays nothing; a wider margin pushes the hand off a
-//! target that lies 3 cm from the bar's axis, 0.5 cm from its surface).
+//! target that lies 3 cm from the bar's axis, 0.5 cm from its surface); `w_q = 1e4`.
 
 use std::sync::{Arc, Mutex};
 
@@ -123,10 +127,15 @@ pub struct ReachTask {
     pub collision_weight: f64,
     /// The penalty's margin `m` (m): pairs farther apart pay nothing.
     pub margin: f64,
+    /// Weight `w_q` of the joint-limit penalty (the running one is multiplied by `dt`).
+    pub limit_weight: f64,
+    /// The joint-limit penalty starts this far inside each limit (rad).
+    pub limit_margin: f64,
 }
 
 impl Default for ReachTask {
-    /// 49 running knots of 0.04 s, `w_u = 0.1`, `w_T = 1e4`, `rho = 100`, margin 3 cm.
+    /// 49 running knots of 0.04 s, `w_u = 0.1`, `w_T = 1e4`, `rho = 100`, margin 3 cm, joint-limit
+    /// weight 1e4 from 0.02 rad inside the limits.
     fn default() -> Self {
         Self {
             horizon: 49,
@@ -135,6 +144,8 @@ impl Default for ReachTask {
             terminal_weight: 1.0e4,
             collision_weight: 100.0,
             margin: 0.03,
+            limit_weight: 1.0e4,
+            limit_margin: 0.02,
         }
     }
 }
@@ -151,6 +162,8 @@ struct Scratch {
 pub struct ReachPenalty {
     scene: Arc<ReachingScene>,
     margin: f64,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
     pool: Mutex<Vec<Scratch>>,
 }
 
@@ -168,12 +181,66 @@ impl ReachPenalty {
     /// # Errors
     /// [`DynamicsError::InvalidParameter`] for a non-positive margin.
     pub fn new(scene: Arc<ReachingScene>, margin: f64) -> Result<Self, DynamicsError> {
+        Self::with_limit_margin(scene, margin, 0.0)
+    }
+
+    /// The penalty with the joint-limit penalty starting `limit_margin` (rad) inside each limit.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a non-positive margin or a negative limit margin.
+    pub fn with_limit_margin(
+        scene: Arc<ReachingScene>,
+        margin: f64,
+        limit_margin: f64,
+    ) -> Result<Self, DynamicsError> {
         positive("margin", margin)?;
+        non_negative("limit margin", limit_margin)?;
+        let tree = scene.tree();
+        let lower = tree
+            .lower_limits()
+            .iter()
+            .map(|v| v + limit_margin)
+            .collect();
+        let upper = tree
+            .upper_limits()
+            .iter()
+            .map(|v| v - limit_margin)
+            .collect();
         Ok(Self {
             scene,
             margin,
+            lower,
+            upper,
             pool: Mutex::new(Vec::new()),
         })
+    }
+
+    /// The joint-limit penalty `sum max(0, q - hi)^2 + max(0, lo - q)^2` (limits moved inside by the
+    /// limit margin); adds `w` times its gradient and (exact, piecewise constant) Hessian into `lx`, `lxx`
+    /// when given; returns the unweighted value.
+    pub fn limit_value(
+        &self,
+        q: &[f64],
+        w: f64,
+        mut out: Option<(&mut DVector<f64>, &mut DMatrix<f64>)>,
+    ) -> f64 {
+        let mut v = 0.0;
+        for (j, &qj) in q.iter().enumerate() {
+            let (lo, hi) = (self.lower[j], self.upper[j]);
+            let e = if qj > hi {
+                qj - hi
+            } else if qj < lo {
+                qj - lo
+            } else {
+                continue;
+            };
+            v += e * e;
+            if let Some((lx, lxx)) = out.as_mut() {
+                lx[j] += 2.0 * w * e;
+                lxx[(j, j)] += 2.0 * w;
+            }
+        }
+        v
     }
 
     /// The scene.
@@ -282,6 +349,7 @@ pub struct ReachRunningCost {
     dt: f64,
     control_weight: f64,
     collision_weight: f64,
+    limit_weight: f64,
 }
 
 impl ReachRunningCost {
@@ -303,7 +371,18 @@ impl ReachRunningCost {
             dt,
             control_weight,
             collision_weight,
+            limit_weight: 0.0,
         })
+    }
+
+    /// The same cost with the joint-limit penalty of weight `w_q` (times `dt`).
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a negative weight.
+    pub fn with_limit_weight(mut self, limit_weight: f64) -> Result<Self, DynamicsError> {
+        non_negative("limit weight", limit_weight)?;
+        self.limit_weight = limit_weight;
+        Ok(self)
     }
 }
 
@@ -318,7 +397,11 @@ impl Cost for ReachRunningCost {
 
     fn value(&self, x: &DVector<f64>, u: &DVector<f64>) -> f64 {
         let phi = self.penalty.value(x.as_slice(), None);
-        self.dt * (self.control_weight * u.norm_squared() + self.collision_weight * phi * phi)
+        let lim = self.penalty.limit_value(x.as_slice(), 0.0, None);
+        self.dt
+            * (self.control_weight * u.norm_squared()
+                + self.collision_weight * phi * phi
+                + self.limit_weight * lim)
     }
 
     fn derivatives(&self, x: &DVector<f64>, u: &DVector<f64>, d: &mut CostDerivatives) {
@@ -330,6 +413,11 @@ impl Cost for ReachRunningCost {
         }
         self.penalty
             .add(self.dt * self.collision_weight, x, &mut d.lx, &mut d.lxx);
+        self.penalty.limit_value(
+            x.as_slice(),
+            self.dt * self.limit_weight,
+            Some((&mut d.lx, &mut d.lxx)),
+        );
     }
 }
 
@@ -339,6 +427,7 @@ pub struct ReachTerminalCost {
     penalty: Arc<ReachPenalty>,
     terminal_weight: f64,
     collision_weight: f64,
+    limit_weight: f64,
 }
 
 impl ReachTerminalCost {
@@ -357,7 +446,18 @@ impl ReachTerminalCost {
             penalty,
             terminal_weight,
             collision_weight,
+            limit_weight: 0.0,
         })
+    }
+
+    /// The same cost with the joint-limit penalty of weight `w_q`.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a negative weight.
+    pub fn with_limit_weight(mut self, limit_weight: f64) -> Result<Self, DynamicsError> {
+        non_negative("limit weight", limit_weight)?;
+        self.limit_weight = limit_weight;
+        Ok(self)
     }
 }
 
@@ -373,6 +473,7 @@ impl TerminalCost for ReachTerminalCost {
         let phi = self.penalty.value(x.as_slice(), None);
         self.terminal_weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
             + self.collision_weight * phi * phi
+            + self.limit_weight * self.penalty.limit_value(x.as_slice(), 0.0, None)
     }
 
     fn derivatives(&self, x: &DVector<f64>, d: &mut TerminalDerivatives) {
@@ -389,6 +490,11 @@ impl TerminalCost for ReachTerminalCost {
         d.lxx += w * jac.transpose() * &jac;
         self.penalty
             .add(self.collision_weight, x, &mut d.lx, &mut d.lxx);
+        self.penalty.limit_value(
+            x.as_slice(),
+            self.limit_weight,
+            Some((&mut d.lx, &mut d.lxx)),
+        );
     }
 }
 
@@ -421,14 +527,20 @@ pub fn humanoid_reach_problem(
     for &v in velocity_limits {
         positive("velocity limit", v)?;
     }
-    let penalty = Arc::new(ReachPenalty::new(scene, task.margin)?);
+    let penalty = Arc::new(ReachPenalty::with_limit_margin(
+        scene,
+        task.margin,
+        task.limit_margin,
+    )?);
     let running = ReachRunningCost::new(
         Arc::clone(&penalty),
         task.dt,
         task.control_weight,
         task.collision_weight,
-    )?;
-    let terminal = ReachTerminalCost::new(penalty, task.terminal_weight, task.collision_weight)?;
+    )?
+    .with_limit_weight(task.limit_weight)?;
+    let terminal = ReachTerminalCost::new(penalty, task.terminal_weight, task.collision_weight)?
+        .with_limit_weight(task.limit_weight)?;
     let upper = DVector::from_row_slice(velocity_limits);
     let bounds = ControlBounds::new(-&upper, upper)?;
     let model = RunningModel::new(
@@ -565,5 +677,27 @@ mod tests {
         let home = DVector::from_row_slice(scene.home());
         let r = check_terminal(&**p.terminal(), &home, 1e-7).unwrap();
         assert!(r.blocks[0].error < 1e-5, "{:?}", r.blocks[0]);
+    }
+
+    #[test]
+    fn joint_limit_penalty_values_and_gradients() {
+        let scene = scene();
+        let p = humanoid_reach_problem(
+            DVector::from_row_slice(scene.home()),
+            Arc::clone(&scene),
+            &limits(),
+            &ReachTask::default(),
+        )
+        .unwrap();
+        let mut x = DVector::from_row_slice(scene.home());
+        // Torso roll 0.05 rad past its upper limit (0.255): 0.07 past the moved limit, clear of the bar.
+        x[2] = 0.305;
+        let u = DVector::zeros(10);
+        let v = p.running()[0].cost.value(&x, &u);
+        assert!((v - 0.04 * 1e4 * 0.07f64.powi(2)).abs() < 1e-9, "{v}");
+        let r = check_cost(&*p.running()[0].cost, &x, &u, 1e-7).unwrap();
+        assert!(r.max_error() < 1e-4, "{r:?}");
+        let r = check_terminal(&**p.terminal(), &x, 1e-7).unwrap();
+        assert!(r.blocks[0].error < 1e-4, "{:?}", r.blocks[0]);
     }
 }

@@ -283,6 +283,57 @@ fn one_trajectory(
     })
 }
 
+/// A planned reach from `start` (not necessarily the home pose), as one trajectory of
+/// [`generate_reaching_memory`] plans it: IK goals from seeds around the home pose
+/// ([`ReachingParams::seed_spread`]), joint RRT-Connect from `start` with the scene's validity check
+/// (margin [`ReachingParams::path_margin`]), shortcut smoothing, resampled to [`ReachingParams::knots`]
+/// knots by arc length. Up to [`ReachingParams::max_goal_attempts`] seeds; `None` when none gave a goal
+/// with a path. The random draws come from `rng` only.
+///
+/// # Errors
+/// [`MomError::InvalidParam`] for bad `params`; [`MomError::ShapeMismatch`] or
+/// [`MomError::InvalidParam`] for a `start` of the wrong length or with non-finite entries;
+/// [`MomError::Dynamics`] from the scene.
+pub fn plan_reach(
+    scene: &ReachingScene,
+    rrt: &JointRrt,
+    start: &[f64],
+    params: &ReachingParams,
+    rng: &mut ChaCha8Rng,
+) -> Result<Option<(Vec<Vec<f64>>, BarSide)>, MomError> {
+    check_params(params)?;
+    let tree = scene.tree();
+    let (lower, upper) = (tree.lower_limits(), tree.upper_limits());
+    let home = scene.home();
+    let half = |j: usize| 0.5 * params.seed_spread * (upper[j] - lower[j]);
+    let lo: Vec<f64> = (0..lower.len())
+        .map(|j| (home[j] - half(j)).max(lower[j]))
+        .collect();
+    let hi: Vec<f64> = (0..upper.len())
+        .map(|j| (home[j] + half(j)).min(upper[j]))
+        .collect();
+    let mut data = scene.data();
+    let mut check_data = scene.data();
+    for _ in 0..params.max_goal_attempts {
+        let seed: Vec<f64> = (0..lo.len())
+            .map(|j| rng.random_range(lo[j]..hi[j]))
+            .collect();
+        let Some((goal, side)) = goal_from_seed(scene, &seed, params, &mut data)? else {
+            continue;
+        };
+        let margin = params.path_margin;
+        let mut free = |q: &[f64]| scene.is_free(q, margin, &mut check_data).unwrap_or(false);
+        let path = match rrt.plan(start, &goal, &mut free, rng) {
+            Ok(p) => p,
+            Err(MomError::JointPlanning(_)) => continue,
+            Err(e) => return Err(e),
+        };
+        let smooth = rrt.shortcut(&path, &mut free, rng);
+        return Ok(Some((rrt.resample(&smooth, params.knots)?, side)));
+    }
+    Ok(None)
+}
+
 /// The IK goal from one seed, if it converges, is free and crosses the bar's plane.
 fn goal_from_seed(
     scene: &ReachingScene,

@@ -5,7 +5,8 @@
 //! the known ones.
 
 use crate::families::{
-    CartpoleFamily, CrocoddylCartpoleFamily, PaperQuadrotorFamily, QuadrotorMazeFamily,
+    CartpoleFamily, CrocoddylCartpoleFamily, HumanoidReachFamily, HumanoidReachSettings,
+    PaperQuadrotorFamily, QuadrotorMazeFamily,
 };
 use crate::{Dataset, Family, MomError};
 
@@ -74,9 +75,14 @@ fn build_crocoddyl(s: Option<&str>) -> Result<Family, MomError> {
     Ok(Family::new(f))
 }
 
+fn build_humanoid_reach(s: Option<&str>) -> Result<Family, MomError> {
+    let settings: HumanoidReachSettings = settings_or_default("humanoid-reach", s)?;
+    Ok(Family::new(HumanoidReachFamily::from_settings(settings)?))
+}
+
 impl Registry {
-    /// The paper's families: `paper-cartpole`, `quadrotor-maze`, `paper-quadrotor` (no obstacles) and
-    /// `crocoddyl-cartpole`.
+    /// The paper's families: `paper-cartpole`, `quadrotor-maze`, `paper-quadrotor` (no obstacles),
+    /// `crocoddyl-cartpole`, and `humanoid-reach` (beyond the paper).
     pub fn builtin() -> Self {
         Self {
             entries: vec![
@@ -103,6 +109,12 @@ impl Registry {
                     aliases: &[],
                     summary: "Crocoddyl's cart-pole example (upright at theta = 0, 100 knots)",
                     build: build_crocoddyl,
+                },
+                FamilyEntry {
+                    name: "humanoid-reach",
+                    aliases: &[],
+                    summary: "the humanoid's kinematic reach behind the bar (10 joints, joint-velocity controls, RRT-Connect guesses)",
+                    build: build_humanoid_reach,
                 },
             ],
         }

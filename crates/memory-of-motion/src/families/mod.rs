@@ -4,14 +4,18 @@
 //!   form;
 //! - [`QuadrotorMazeFamily`] (`quadrotor-maze`): the quadrotor through the maze, RRT-Connect initial guesses;
 //! - [`PaperQuadrotorFamily`] (`paper-quadrotor`): the quadrotor without obstacles;
-//! - [`CrocoddylCartpoleFamily`] (`crocoddyl-cartpole`): Crocoddyl's cart-pole example.
+//! - [`CrocoddylCartpoleFamily`] (`crocoddyl-cartpole`): Crocoddyl's cart-pole example;
+//! - [`HumanoidReachFamily`] (`humanoid-reach`): the humanoid's kinematic reach behind the bar, joint
+//!   RRT-Connect initial guesses (beyond the paper).
 
 mod crocoddyl_cartpole;
+mod humanoid_reach;
 mod paper_cartpole;
 mod paper_quadrotor;
 mod quadrotor_maze;
 
 pub use crocoddyl_cartpole::CrocoddylCartpoleFamily;
+pub use humanoid_reach::{HumanoidReachFamily, HumanoidReachSettings};
 pub use paper_cartpole::CartpoleFamily;
 pub use paper_quadrotor::PaperQuadrotorFamily;
 pub use quadrotor_maze::{
