@@ -12,6 +12,7 @@ use anyhow::{Context, Result, bail};
 
 mod cartpole;
 mod humanoid;
+mod humanoid_warmstart;
 mod plots;
 mod quadrotor;
 mod scalability;
@@ -39,6 +40,10 @@ const EXPERIMENTS: &[(&str, &str)] = &[
     (
         "humanoid",
         "humanoid reaching: joint space vs interaction mesh, above/below the bar (results/humanoid)",
+    ),
+    (
+        "humanoid-warmstart",
+        "warm-start benchmark on the humanoid's kinematic reach: cold, MLP, KNN, MoE (results/humanoid_warmstart)",
     ),
     (
         "warmstart",
@@ -194,6 +199,7 @@ fn main() -> ExitCode {
         Some("quadrotor") => quadrotor::run(&flags),
         Some("warmstart") => warmstart::run(&flags),
         Some("humanoid") => humanoid::run(&flags),
+        Some("humanoid-warmstart") => humanoid_warmstart::run(&flags),
         Some(other) => {
             eprintln!("error: unknown experiment `{other}` (try `cargo xtask help`)");
             return ExitCode::from(2);
