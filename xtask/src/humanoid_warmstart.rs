@@ -6,7 +6,8 @@
 //! the clustering's labels, and solves `--tests` fresh starts from the cold, MLP, KNN and mixture guesses.
 //! Besides the library's summary it counts the guesses that collide before solving (at a knot or at the
 //! family's interpolated points of a segment) and the bar side of each guess's final pose. Writes
-//! `results/humanoid_warmstart/summary.json`.
+//! `results/humanoid_warmstart/summary.json`. `--labels side` trains the mixture on the truth instead (each
+//! solution's bar side), written to `results/humanoid_warmstart/side_labels/`.
 
 use std::time::Instant;
 
@@ -40,12 +41,21 @@ fn side_name(s: Option<BarSide>) -> &'static str {
 /// # Errors
 /// Bad options, generation, training, solving or I/O failures.
 pub fn run(flags: &Flags) -> Result<()> {
-    flags.allow_only(&["tests", "train-starts", "seed", "threads", "out"])?;
+    flags.allow_only(&["tests", "train-starts", "seed", "threads", "out", "labels"])?;
+    let by_side = match flags.path("labels")?.as_deref().and_then(|p| p.to_str()) {
+        None | Some("cluster") => false,
+        Some("side") => true,
+        Some(s) => bail!("--labels {s}: expected cluster or side"),
+    };
     let tests = flags.usize_or("tests", 200)?;
     let train_starts = flags.usize_or("train-starts", 400)?;
     let seed = flags.u64_or("seed", 0)?;
     let threads = flags.threads()?;
-    let out = flags.out_dir("humanoid_warmstart")?;
+    let out = flags.out_dir(if by_side {
+        "humanoid_warmstart/side_labels"
+    } else {
+        "humanoid_warmstart"
+    })?;
     if tests == 0 || threads == 0 || train_starts < 2 {
         bail!("--tests and --threads must be at least 1, --train-starts at least 2");
     }
@@ -65,14 +75,17 @@ pub fn run(flags: &Flags) -> Result<()> {
     let generation_seconds = t.elapsed().as_secs_f64();
     let knots = ds.horizon + 1;
     let mut train_sides = [0usize; 3];
+    let mut side_labels = Vec::with_capacity(ds.len());
     for i in 0..ds.len() {
         let s = ds.states_of(i);
         let last = &s[(knots - 1) * ds.nx..knots * ds.nx];
-        train_sides[match scene.bar_side(last, &mut data)? {
+        let k = match scene.bar_side(last, &mut data)? {
             Some(BarSide::Above) => 0,
             Some(BarSide::Below) => 1,
             None => 2,
-        }] += 1;
+        };
+        train_sides[k] += 1;
+        side_labels.push(k);
     }
     eprintln!(
         "{} solutions in {generation_seconds:.1} s: {} above the bar, {} below, {} neither",
@@ -85,8 +98,17 @@ pub fn run(flags: &Flags) -> Result<()> {
         bail!("too few solutions to train on");
     }
     let c = cluster(&ds, &family.cluster_options(ds.len()).threads(threads))?;
-    let labels = c.labels.clone();
-    eprintln!("{} classes", c.num_clusters);
+    eprintln!("clustering on the joint angles: {} classes", c.num_clusters);
+    let labels = if by_side {
+        // The truth as classes (above 0, below 1; a pose crossing neither would be a third class).
+        let mut l = side_labels.clone();
+        if !l.contains(&1) && l.contains(&2) {
+            l.iter_mut().for_each(|v| *v = (*v).min(1));
+        }
+        l
+    } else {
+        c.labels.clone()
+    };
     let mut sizes = vec![0usize; labels.iter().max().map_or(0, |m| m + 1)];
     for &l in &labels {
         sizes[l] += 1;
@@ -165,14 +187,16 @@ pub fn run(flags: &Flags) -> Result<()> {
     let summary = json!({
         "format": "mom-humanoid-warmstart-summary",
         "version": 1,
-        "command": format!("cargo xtask humanoid-warmstart --train-starts {train_starts} --tests {tests} --seed {seed} --threads {threads}"),
+        "command": format!("cargo xtask humanoid-warmstart --train-starts {train_starts} --tests {tests} --seed {seed} --threads {threads}{}", if by_side { " --labels side" } else { "" }),
         "system": family.name(),
         "family": family.description(),
         "success_rule": eval.success_rule,
         "train_starts": train_starts,
         "n_train": ds.len(),
         "train_end_side": {"above": train_sides[0], "below": train_sides[1], "neither": train_sides[2]},
-        "train_cluster_sizes": sizes,
+        "labels": if by_side { "bar side of each solution's final pose (the truth)" } else { "clustering on the joint angles (the family's options)" },
+        "joint_space_classes": c.num_clusters,
+        "train_class_sizes": sizes,
         "n_tests": tests,
         "seed": seed,
         "threads": threads,

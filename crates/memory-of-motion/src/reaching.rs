@@ -283,6 +283,9 @@ fn one_trajectory(
     })
 }
 
+/// A planned reach: the knots (joint angles) and the side of the bar its goal passes.
+pub type PlannedReach = (Vec<Vec<f64>>, BarSide);
+
 /// A planned reach from `start` (not necessarily the home pose), as one trajectory of
 /// [`generate_reaching_memory`] plans it: IK goals from seeds around the home pose
 /// ([`ReachingParams::seed_spread`]), joint RRT-Connect from `start` with the scene's validity check
@@ -300,7 +303,7 @@ pub fn plan_reach(
     start: &[f64],
     params: &ReachingParams,
     rng: &mut ChaCha8Rng,
-) -> Result<Option<(Vec<Vec<f64>>, BarSide)>, MomError> {
+) -> Result<Option<PlannedReach>, MomError> {
     check_params(params)?;
     let tree = scene.tree();
     let (lower, upper) = (tree.lower_limits(), tree.upper_limits());
