@@ -65,6 +65,9 @@ pub struct Options {
     pub seed_spread: f64,
     /// Output folder.
     pub out: PathBuf,
+    /// Also run the warm-start benchmark (`cargo xtask humanoid-warmstart`'s defaults) into
+    /// `OUT/warmstart` (default; `--warmstart false` skips it).
+    pub warmstart: bool,
 }
 
 impl Options {
@@ -82,6 +85,7 @@ impl Options {
             "shortcut-attempts",
             "seed-spread",
             "out",
+            "warmstart",
         ])?;
         let o = Self {
             trajectories: flags.usize_or("trajectories", 100)?,
@@ -96,6 +100,11 @@ impl Options {
             shortcut_attempts: flags.usize_or("shortcut-attempts", 200)?,
             seed_spread: flags.f64_or("seed-spread", 0.3)?,
             out: flags.out_dir("humanoid")?,
+            warmstart: match flags.path("warmstart")?.as_deref().and_then(|p| p.to_str()) {
+                None | Some("true") => true,
+                Some("false") => false,
+                Some(v) => anyhow::bail!("--warmstart {v}: expected true or false"),
+            },
         };
         if o.trajectories < 2 || o.knots < 2 || o.filtration_trajectories < 2 {
             bail!("--trajectories, --knots and --filtration-trajectories must be at least 2");
@@ -344,6 +353,18 @@ pub fn run(flags: &Flags) -> Result<()> {
         imesh_result.report.num_clusters,
         imesh_result.ari,
         o.out.display()
+    );
+    if o.warmstart {
+        eprintln!("the warm-start benchmark on the reach (humanoid-warmstart's defaults)...");
+        crate::humanoid_warmstart::run_options(&crate::humanoid_warmstart::Options::defaults(
+            o.threads,
+            o.seed,
+            o.out.join("warmstart"),
+        ))?;
+    }
+    println!(
+        "cargo xtask humanoid: {:.1} s in all",
+        t_total.elapsed().as_secs_f64()
     );
     Ok(())
 }

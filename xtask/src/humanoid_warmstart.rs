@@ -2,7 +2,7 @@
 //! (`humanoid-reach`, beyond the paper).
 //!
 //! Generates a memory of solutions from `--train-starts` starts (home plus noise, one RRT-Connect guess
-//! per attempt), clusters it on the joint angles, trains the mixture of experts and the baselines with
+//! per attempt), clusters it in the family's interaction-mesh space, trains the mixture of experts and the baselines with
 //! the clustering's labels, and solves `--tests` fresh starts from the cold, MLP, KNN and mixture guesses.
 //! Besides the library's summary it counts the guesses that collide before solving (at a knot or at the
 //! family's interpolated points of a segment) and the bar side of each guess's final pose. Writes
@@ -36,7 +36,38 @@ fn side_name(s: Option<BarSide>) -> &'static str {
     }
 }
 
-/// Runs the benchmark.
+/// The benchmark's settings.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Test starts.
+    pub tests: usize,
+    /// Generation starts of the memory.
+    pub train_starts: usize,
+    /// The seed (generation, training, tests).
+    pub seed: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Output folder.
+    pub out: std::path::PathBuf,
+    /// Train the mixture on each solution's bar side (the truth) instead of the clustering.
+    pub by_side: bool,
+}
+
+impl Options {
+    /// The defaults (600 generation starts, 400 tests, seed 0) writing to `out`.
+    pub fn defaults(threads: usize, seed: u64, out: std::path::PathBuf) -> Self {
+        Self {
+            tests: 400,
+            train_starts: 600,
+            seed,
+            threads,
+            out,
+            by_side: false,
+        }
+    }
+}
+
+/// Runs the benchmark with command-line arguments.
 ///
 /// # Errors
 /// Bad options, generation, training, solving or I/O failures.
@@ -47,18 +78,38 @@ pub fn run(flags: &Flags) -> Result<()> {
         Some("side") => true,
         Some(s) => bail!("--labels {s}: expected cluster or side"),
     };
-    let tests = flags.usize_or("tests", 200)?;
-    let train_starts = flags.usize_or("train-starts", 400)?;
-    let seed = flags.u64_or("seed", 0)?;
-    let threads = flags.threads()?;
-    let out = flags.out_dir(if by_side {
-        "humanoid_warmstart/side_labels"
-    } else {
-        "humanoid_warmstart"
-    })?;
+    let o = Options {
+        tests: flags.usize_or("tests", 400)?,
+        train_starts: flags.usize_or("train-starts", 600)?,
+        seed: flags.u64_or("seed", 0)?,
+        threads: flags.threads()?,
+        out: flags.out_dir(if by_side {
+            "humanoid_warmstart/side_labels"
+        } else {
+            "humanoid_warmstart"
+        })?,
+        by_side,
+    };
+    run_options(&o)
+}
+
+/// Runs the benchmark.
+///
+/// # Errors
+/// Bad options, generation, training, solving or I/O failures.
+pub fn run_options(o: &Options) -> Result<()> {
+    let Options {
+        tests,
+        train_starts,
+        seed,
+        threads,
+        ref out,
+        by_side,
+    } = *o;
     if tests == 0 || threads == 0 || train_starts < 2 {
         bail!("--tests and --threads must be at least 1, --train-starts at least 2");
     }
+    std::fs::create_dir_all(out)?;
     let family = HumanoidReachFamily::default();
     let scene = family.scene();
     let mut data = scene.data();
@@ -98,7 +149,11 @@ pub fn run(flags: &Flags) -> Result<()> {
         bail!("too few solutions to train on");
     }
     let c = cluster(&ds, &family.cluster_options(ds.len()).threads(threads))?;
-    eprintln!("clustering on the joint angles: {} classes", c.num_clusters);
+    let ari = memory_of_motion::reaching::adjusted_rand_index(&c.labels, &side_labels)?;
+    eprintln!(
+        "clustering in the interaction-mesh space: {} classes (adjusted Rand index against the bar side {ari:.3})",
+        c.num_clusters
+    );
     let labels = if by_side {
         // The truth as classes (above 0, below 1; a pose crossing neither would be a third class).
         let mut l = side_labels.clone();
@@ -194,16 +249,21 @@ pub fn run(flags: &Flags) -> Result<()> {
         "train_starts": train_starts,
         "n_train": ds.len(),
         "train_end_side": {"above": train_sides[0], "below": train_sides[1], "neither": train_sides[2]},
-        "labels": if by_side { "bar side of each solution's final pose (the truth)" } else { "clustering on the joint angles (the family's options)" },
-        "joint_space_classes": c.num_clusters,
+        "labels": if by_side { "bar side of each solution's final pose (the truth)" } else { "clustering in the family's interaction-mesh space (its default options)" },
+        "classes": c.num_clusters,
+        "ari_classes_vs_bar_side": ari,
+        "feature_space": c.features,
+        "h1_lifetimes_top": c.h1_lifetimes.iter().take(4).collect::<Vec<_>>(),
         "train_class_sizes": sizes,
         "n_tests": tests,
         "seed": seed,
         "threads": threads,
-        "generation_seconds": generation_seconds,
-        "training_seconds": training_seconds,
-        "benchmark_seconds": eval.seconds,
-        "load_average": std::fs::read_to_string("/proc/loadavg").ok(),
+        "timings": {
+            "generation_seconds": generation_seconds,
+            "training_seconds": training_seconds,
+            "benchmark_seconds": eval.seconds,
+            "load_average": std::fs::read_to_string("/proc/loadavg").ok(),
+        },
         "methods": table,
         "unsolved_by_every_method": eval.unsolved.len(),
     });

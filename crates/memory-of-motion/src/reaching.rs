@@ -465,11 +465,10 @@ impl MeshPoints {
         scene: &ReachingScene,
         memory: &ReachingMemory,
     ) -> Result<Vec<f64>, MomError> {
-        let tree = scene.tree();
-        if memory.nq != tree.nq() {
+        if memory.nq != scene.tree().nq() {
             return Err(MomError::ShapeMismatch {
                 what: "memory joints per knot",
-                expected: tree.nq(),
+                expected: scene.tree().nq(),
                 got: memory.nq,
             });
         }
@@ -479,6 +478,29 @@ impl MeshPoints {
                 what: "memory joint angles",
                 expected: n_knots * memory.nq,
                 got: memory.q.len(),
+            });
+        }
+        self.of_configurations(scene, &memory.q)
+    }
+
+    /// The points of a sequence of configurations (`k x nq` joint angles, C order), `k x P x 3`.
+    ///
+    /// # Errors
+    /// [`MomError::ShapeMismatch`] when `q` does not hold whole configurations of the scene's robot;
+    /// [`MomError::InvalidParam`] for a link index outside the robot; [`MomError::Dynamics`] from the
+    /// forward kinematics.
+    pub fn of_configurations(
+        &self,
+        scene: &ReachingScene,
+        q: &[f64],
+    ) -> Result<Vec<f64>, MomError> {
+        let tree = scene.tree();
+        let nq = tree.nq();
+        if nq == 0 || !q.len().is_multiple_of(nq) {
+            return Err(MomError::ShapeMismatch {
+                what: "joint angles (whole configurations)",
+                expected: nq.max(1) * (q.len() / nq.max(1) + 1),
+                got: q.len(),
             });
         }
         if let Some(bad) = self.points.iter().find_map(|(_, p)| match p {
@@ -491,8 +513,8 @@ impl MeshPoints {
             });
         }
         let mut data = scene.data();
-        let mut out = Vec::with_capacity(n_knots * self.len() * 3);
-        for q in memory.q.chunks_exact(memory.nq.max(1)) {
+        let mut out = Vec::with_capacity(q.len() / nq * self.len() * 3);
+        for q in q.chunks_exact(nq) {
             tree.forward_kinematics(q, &mut data)?;
             for (_, p) in &self.points {
                 let w = match p {

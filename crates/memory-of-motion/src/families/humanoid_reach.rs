@@ -12,11 +12,15 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::joint_rrt::{JointRrt, JointRrtParams};
-use crate::reaching::{ReachingParams, plan_reach};
-use crate::{MomError, ProblemFamily};
+use crate::reaching::{MeshPoints, ReachingParams, plan_reach};
+use crate::{Features, MomError, ProblemFamily};
 
-/// Trajectories kept for the persistent homology by default (every s-th so that about this many remain).
-const FILTRATION_TRAJECTORIES: usize = 100;
+/// Trajectories kept for the persistent homology by default (every s-th so that about this many remain;
+/// the scale of the authors' notebook and of `cargo xtask humanoid`).
+const FILTRATION_TRAJECTORIES: usize = 50;
+/// Every this many knots enter the persistent homology (the horizon's 51 knots give 11, 10 segments per
+/// trajectory).
+const FILTRATION_KNOT_STRIDE: usize = 5;
 
 /// The settings of [`HumanoidReachFamily`] that datasets record (the scene and the OCP are
 /// [`ReachingScene::paper`] and [`ReachTask::default`]).
@@ -340,10 +344,36 @@ impl ProblemFamily for HumanoidReachFamily {
         (rule.clone(), rule)
     }
 
+    /// The interaction-mesh space (the paper's for this robot): the Laplace coordinates of
+    /// [`MeshPoints::paper`]'s 12 points (7 on the robot by forward kinematics, 5 in the scene) per knot,
+    /// 36 values.
+    fn features(&self, states: &[f64], knots: usize) -> Result<Features, MomError> {
+        let per_trajectory = knots * self.nx();
+        if knots == 0 || states.is_empty() || !states.len().is_multiple_of(per_trajectory) {
+            return Err(MomError::ShapeMismatch {
+                what: "humanoid-reach states (whole trajectories)",
+                expected: per_trajectory.max(1),
+                got: states.len(),
+            });
+        }
+        let n = states.len() / per_trajectory;
+        let points = MeshPoints::paper(&self.scene)?;
+        let coordinates = points.of_configurations(&self.scene, states)?;
+        let mesh = traj_distance::InteractionMesh::new(points.len())?;
+        Ok(Features {
+            data: mesh.features(&coordinates, n, knots)?,
+            n_dims: mesh.feature_dim(),
+            description: format!(
+                "humanoid-reach interaction-mesh Laplace coordinates of {} points (7 on the robot, 5 in the scene)",
+                points.len()
+            ),
+        })
+    }
+
     fn cluster_options(&self, n_trajectories: usize) -> ClusterOptions {
         ClusterOptions {
             filtration_trajectory_stride: (n_trajectories / FILTRATION_TRAJECTORIES).max(1),
-            filtration_knot_stride: 2,
+            filtration_knot_stride: FILTRATION_KNOT_STRIDE,
             ..ClusterOptions::default()
         }
     }
@@ -370,6 +400,40 @@ mod tests {
                 .build("humanoid-reach", r#"{"start_noise": -1}"#)
                 .is_err()
         );
+    }
+
+    /// The clustering space is the interaction mesh: 36 values per knot, the Laplace coordinates of the
+    /// 12 mesh points of each configuration (checked against `MeshPoints` and `InteractionMesh` directly);
+    /// a ragged state array is an error.
+    #[test]
+    fn features_are_the_interaction_mesh_of_every_knot() {
+        let f = HumanoidReachFamily::default();
+        let home = f.scene().home().to_vec();
+        let mut other = home.clone();
+        other[4] += 0.3;
+        // Two trajectories of 3 knots.
+        let states: Vec<f64> = [&home, &other, &home, &other, &other, &home]
+            .iter()
+            .flat_map(|q| q.iter().copied())
+            .collect();
+        let feats = f.features(&states, 3).unwrap();
+        assert_eq!(feats.n_dims, 36);
+        assert_eq!(feats.data.len(), 2 * 3 * 36);
+        assert!(feats.description.contains("interaction-mesh"));
+        let points = MeshPoints::paper(f.scene()).unwrap();
+        let p = points.of_configurations(f.scene(), &other).unwrap();
+        let pts: Vec<[f64; 3]> = p.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let mut expected = vec![0.0; 36];
+        traj_distance::InteractionMesh::new(12)
+            .unwrap()
+            .laplace_coordinates(&pts, &mut expected)
+            .unwrap();
+        // Knot 1 of trajectory 0 is `other`.
+        assert_eq!(&feats.data[36..72], &expected[..]);
+        // Moving a joint moves the robot's points: the two configurations' features differ.
+        assert_ne!(&feats.data[..36], &feats.data[36..72]);
+        assert!(f.features(&states[..25], 3).is_err());
+        assert!(f.features(&states, 0).is_err());
     }
 
     #[test]
