@@ -208,13 +208,13 @@ fn a_clustered_dataset_keeps_its_classes_through_the_file() {
 #[test]
 fn an_unknown_family_is_refused_by_name() {
     let mut ds = small(1, 1);
-    ds.family = "humanoid-reach".into();
+    ds.family = "no-such-family".into();
     let bytes = dataset_file::encode(&ds).unwrap();
     let back = dataset_file::decode(std::path::Path::new("mem"), &bytes).unwrap();
     let e = memory_of_motion::Registry::builtin()
         .family_of(&back)
         .unwrap_err();
-    assert!(matches!(e, MomError::UnknownFamily { ref name, .. } if name == "humanoid-reach"));
+    assert!(matches!(e, MomError::UnknownFamily { ref name, .. } if name == "no-such-family"));
     assert!(e.to_string().contains("paper-cartpole"), "{e}");
     ds.family = "paper-cartpole".into();
     ds.family_settings = "{\"start_box\": 3}".into();
