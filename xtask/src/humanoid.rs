@@ -16,7 +16,8 @@
 //! 3. Write `results/humanoid/summary.json` (clusters, top H1 lifetimes and the first/second ratio, the
 //!    adjusted Rand index against the truth, class counts, timings, settings) and the plots:
 //!    `persistence_h1.svg` (both H1 diagrams side by side), `persistence_{joint,imesh}.svg` and
-//!    `hand_paths.svg` (the hand's paths, side and top views, coloured by the interaction-mesh class).
+//!    `hand_paths.svg` (the hand's paths, side and top views, coloured by the interaction-mesh class),
+//!    `robot_poses.svg` (5 poses along the first path of each class, side view).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -286,6 +287,12 @@ pub fn run(flags: &Flags) -> Result<()> {
         &memory,
         &imesh_result.report.labels,
     )?;
+    plot_robot_poses(
+        &o.out.join("robot_poses.svg"),
+        &scene,
+        &memory,
+        &imesh_result.report.labels,
+    )?;
     let plots_s = t.elapsed().as_secs_f64();
 
     let total_s = t_total.elapsed().as_secs_f64();
@@ -480,6 +487,122 @@ where
 
 /// The hand's paths in the side view (x-z) and the top view (x-y), coloured by class, with the bar and
 /// the target.
+/// A capsule's axis in a side view: `((x, z), (x, z))`.
+type Axis2 = ((f64, f64), (f64, f64));
+
+/// A few robot poses along the first path of each interaction-mesh class, side view (x-z): the axes of the
+/// robot's collision capsules at 5 knots (lighter earlier), the bar and the target.
+fn plot_robot_poses(
+    path: &Path,
+    scene: &ReachingScene,
+    memory: &ReachingMemory,
+    labels: &[usize],
+) -> Result<()> {
+    let n_classes = labels.iter().max().map_or(0, |m| m + 1);
+    let firsts: Vec<usize> = (0..n_classes)
+        .filter_map(|c| labels.iter().position(|&l| l == c))
+        .take(4)
+        .collect();
+    let mut data = scene.data();
+    // Per chosen path: per shown knot: the capsule axes in the world (x, z).
+    let mut poses: Vec<Vec<Vec<Axis2>>> = Vec::new();
+    for &i in &firsts {
+        let traj = memory.trajectory(i);
+        let knots = memory.knots;
+        let mut shown = Vec::new();
+        for k in 0..5 {
+            let knot = k * (knots - 1) / 4;
+            let q = &traj[knot * memory.nq..(knot + 1) * memory.nq];
+            scene.tree().forward_kinematics(q, &mut data)?;
+            let axes = scene
+                .bodies()
+                .iter()
+                .map(|b| {
+                    let pose = data.poses()[b.link];
+                    let (a, e) = (pose * b.a, pose * b.b);
+                    ((a.x, a.z), (e.x, e.z))
+                })
+                .collect();
+            shown.push(axes);
+        }
+        poses.push(shown);
+    }
+    let size = (600 * poses.len().max(1) as u32, 560);
+    let firsts_labels: Vec<(usize, usize)> = firsts.iter().map(|&i| (i, labels[i])).collect();
+    draw_robot_poses(
+        SVGBackend::new(&path.with_extension("svg"), size).into_drawing_area(),
+        scene,
+        &poses,
+        &firsts_labels,
+    )?;
+    draw_robot_poses(
+        BitMapBackend::new(&path.with_extension("png"), size).into_drawing_area(),
+        scene,
+        &poses,
+        &firsts_labels,
+    )
+}
+
+fn draw_robot_poses<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    scene: &ReachingScene,
+    poses: &[Vec<Vec<Axis2>>],
+    firsts: &[(usize, usize)],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let areas = root.split_evenly((1, poses.len().max(1)));
+    let bar = scene.bar();
+    let target = scene.target();
+    for (j, shown) in poses.iter().enumerate() {
+        let mut chart = ChartBuilder::on(&areas[j])
+            .caption(
+                format!(
+                    "interaction-mesh class {} (trajectory {}), side view",
+                    firsts[j].1, firsts[j].0
+                ),
+                ("sans-serif", 16),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(-0.3f64..0.8, -0.45f64..0.75)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("z (m)")
+            .draw()?;
+        let grey = RGBColor(120, 120, 120);
+        let disk: Vec<(f64, f64)> = (0..=40)
+            .map(|k| {
+                let t = k as f64 / 40.0 * std::f64::consts::TAU;
+                (
+                    bar.a.x + bar.radius * t.cos(),
+                    bar.a.z + bar.radius * t.sin(),
+                )
+            })
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(disk, grey.filled())))?;
+        for (k, axes) in shown.iter().enumerate() {
+            let shade = 0.25 + 0.75 * k as f64 / 4.0;
+            let colour = RGBColor(31, 119, 180).mix(shade);
+            chart.draw_series(
+                axes.iter()
+                    .map(|&(a, b)| PathElement::new(vec![a, b], colour.stroke_width(3))),
+            )?;
+        }
+        chart.draw_series(std::iter::once(Cross::new(
+            (target.x, target.z),
+            6,
+            RED.stroke_width(2),
+        )))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
 fn plot_hand_paths(
     path: &Path,
     scene: &ReachingScene,
