@@ -487,6 +487,54 @@ where
 
 /// The hand's paths in the side view (x-z) and the top view (x-y), coloured by class, with the bar and
 /// the target.
+/// The hand's paths in 3-D (an oblique view), coloured by class, with the bar and the target.
+fn plot_hand_paths_3d(
+    path: &Path,
+    scene: &ReachingScene,
+    paths: &[Vec<[f64; 3]>],
+    labels: &[usize],
+) -> Result<()> {
+    let root = SVGBackend::new(path, (720, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    // Plotters' 3-D axes are (x, y up, z): the world's (x, z, y).
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "hand paths by interaction-mesh class (3-D)",
+            ("sans-serif", 18),
+        )
+        .margin(10)
+        .build_cartesian_3d(-0.35f64..0.9, -0.4f64..0.85, -1.05f64..-0.25)?;
+    chart.with_projection(|mut p| {
+        p.yaw = 0.9;
+        p.pitch = 0.3;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    chart.configure_axes().draw()?;
+    let bar = scene.bar();
+    let grey = RGBColor(120, 120, 120);
+    chart.draw_series(LineSeries::new(
+        [(bar.a.x, bar.a.z, bar.a.y), (bar.b.x, bar.b.z, bar.b.y)]
+            .into_iter()
+            .map(|(x, y, z)| (x, y, z.clamp(-1.05, -0.25))),
+        grey.stroke_width(6),
+    ))?;
+    for (p, &l) in paths.iter().zip(labels) {
+        chart.draw_series(LineSeries::new(
+            p.iter().map(|h| (h[0], h[2], h[1])),
+            class_colour(l).mix(0.5),
+        ))?;
+    }
+    let t = scene.target();
+    chart.draw_series(std::iter::once(Cross::new(
+        (t.x, t.z, t.y),
+        6,
+        RED.stroke_width(2),
+    )))?;
+    root.present()?;
+    Ok(())
+}
+
 /// A capsule's axis in a side view: `((x, z), (x, z))`.
 type Axis2 = ((f64, f64), (f64, f64));
 
@@ -619,6 +667,12 @@ fn plot_hand_paths(
         }
         paths.push(p);
     }
+    plot_hand_paths_3d(
+        &path.with_file_name("hand_paths_3d.svg"),
+        scene,
+        &paths,
+        labels,
+    )?;
     let size = (1200, 600);
     let (svg, png) = (path.with_extension("svg"), path.with_extension("png"));
     draw_hand_paths(
