@@ -451,6 +451,23 @@ impl ReachingScene {
         data: &mut KinematicsData,
         grad: &mut [f64],
     ) -> Result<(), DynamicsError> {
+        let mut jac = DMatrix::zeros(3, self.tree.nq());
+        self.distance_gradient_into(q, proximity, data, &mut jac, grad)
+    }
+
+    /// [`ReachingScene::distance_gradient`] with a caller's `3 x nq` Jacobian buffer: no allocation (what a
+    /// cost evaluated inside a solver's iterations uses).
+    ///
+    /// # Errors
+    /// As [`ReachingScene::distance_gradient`]; [`DynamicsError::Dimension`] for a `jac` of another shape.
+    pub fn distance_gradient_into(
+        &self,
+        q: &[f64],
+        proximity: &Proximity,
+        data: &mut KinematicsData,
+        jac: &mut DMatrix<f64>,
+        grad: &mut [f64],
+    ) -> Result<(), DynamicsError> {
         let n = self.tree.nq();
         if grad.len() != n {
             return Err(DynamicsError::Dimension {
@@ -460,20 +477,22 @@ impl ReachingScene {
             });
         }
         let body = self.body(proximity.body)?;
-        let mut jac = DMatrix::zeros(3, n);
         self.tree.forward_kinematics(q, data)?;
         let local = data.poses()[body.link].inverse() * proximity.point_on_body;
-        self.tree
-            .point_jacobian(q, body.link, &local, data, &mut jac)?;
-        let mut g = -(proximity.normal.transpose() * &jac);
+        self.tree.point_jacobian(q, body.link, &local, data, jac)?;
+        let nrm = proximity.normal;
+        // d distance = -n . (J_body - J_other) dq.
+        for (j, g) in grad.iter_mut().enumerate() {
+            *g = -(nrm.x * jac[(0, j)] + nrm.y * jac[(1, j)] + nrm.z * jac[(2, j)]);
+        }
         if let Obstacle::Body(m) = proximity.other {
             let other = self.body(m)?;
             let local = data.poses()[other.link].inverse() * proximity.point_on_other;
-            self.tree
-                .point_jacobian(q, other.link, &local, data, &mut jac)?;
-            g += proximity.normal.transpose() * &jac;
+            self.tree.point_jacobian(q, other.link, &local, data, jac)?;
+            for (j, g) in grad.iter_mut().enumerate() {
+                *g += nrm.x * jac[(0, j)] + nrm.y * jac[(1, j)] + nrm.z * jac[(2, j)];
+            }
         }
-        grad.copy_from_slice(g.as_slice());
         Ok(())
     }
 

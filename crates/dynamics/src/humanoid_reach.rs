@@ -22,8 +22,8 @@
 //! **Scratch**: the costs take `&self` but need forward-kinematics buffers; each cost keeps a small pool
 //! (a mutex-guarded stack of [`KinematicsData`] and proximity buffers): an evaluation pops one (or makes
 //! one when the pool is empty, the first time on each concurrent thread) and pushes it back, so steady
-//! state allocates only in [`ReachingScene::distance_gradient`] (a `3 x nq` Jacobian per pair within the
-//! margin).
+//! state allocates nothing (the distance gradients use [`ReachingScene::distance_gradient_into`] with the
+//! scratch's Jacobian).
 //!
 //! **Choices** ([`ReachTask::default`]): 49 running knots (50 knots) of `dt = 0.04 s` (a 2 s reach: the
 //! memory's RRT paths are 1 to 3 rad long in joint space, well within the velocity limits); `w_u = 0.1`
@@ -156,6 +156,7 @@ struct Scratch {
     proximities: Vec<Proximity>,
     grad_d: Vec<f64>,
     jac: DMatrix<f64>,
+    jac_d: DMatrix<f64>,
 }
 
 /// The collision penalty `phi(q)` of a scene with a margin, its gradient, and a scratch pool.
@@ -260,6 +261,7 @@ impl ReachPenalty {
             proximities: Vec::new(),
             grad_d: vec![0.0; self.scene.tree().nq()],
             jac: DMatrix::zeros(3, self.scene.tree().nq()),
+            jac_d: DMatrix::zeros(3, self.scene.tree().nq()),
         });
         let r = f(&mut s);
         if let Ok(mut p) = self.pool.lock() {
@@ -294,8 +296,13 @@ impl ReachPenalty {
             let e = 1.0 - p.distance / m;
             phi += e * e;
             if let Some(g) = grad.as_deref_mut() {
-                self.scene
-                    .distance_gradient(q, p, &mut s.data, &mut s.grad_d)?;
+                self.scene.distance_gradient_into(
+                    q,
+                    p,
+                    &mut s.data,
+                    &mut s.jac_d,
+                    &mut s.grad_d,
+                )?;
                 let dphi_dd = -2.0 * e / m;
                 for (gi, &di) in g.iter_mut().zip(&s.grad_d) {
                     *gi += dphi_dd * di;
@@ -330,8 +337,16 @@ impl ReachPenalty {
     /// Adds `w phi^2`'s gradient and Gauss-Newton Hessian into `lx`, `lxx`; returns the value.
     fn add(&self, w: f64, q: &DVector<f64>, lx: &mut DVector<f64>, lxx: &mut DMatrix<f64>) -> f64 {
         let n = q.len();
-        let mut g = vec![0.0; n];
-        let phi = self.value(q.as_slice(), Some(&mut g));
+        // The gradient on the stack for robots of up to 32 joints (no allocation per evaluation).
+        let mut stack = [0.0f64; 32];
+        let mut heap = Vec::new();
+        let g: &mut [f64] = if n <= stack.len() {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, 0.0);
+            &mut heap
+        };
+        let phi = self.value(q.as_slice(), Some(&mut *g));
         for i in 0..n {
             lx[i] += 2.0 * w * phi * g[i];
             for j in 0..n {
