@@ -233,44 +233,15 @@ fn one_trajectory(
     params: &ReachingParams,
     index: usize,
 ) -> Result<OneTrajectory, MomError> {
-    let tree = scene.tree();
-    let (lower, upper) = (tree.lower_limits(), tree.upper_limits());
-    let home = scene.home();
-    let half = |j: usize| 0.5 * params.seed_spread * (upper[j] - lower[j]);
-    let lo: Vec<f64> = (0..lower.len())
-        .map(|j| (home[j] - half(j)).max(lower[j]))
-        .collect();
-    let hi: Vec<f64> = (0..upper.len())
-        .map(|j| (home[j] + half(j)).min(upper[j]))
-        .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     rng.set_stream(1 + index as u64);
-    let mut data = scene.data();
-    let mut check_data = scene.data();
-    let mut plan_failures = 0;
-    for attempt in 1..=params.max_goal_attempts {
-        let seed: Vec<f64> = (0..lo.len())
-            .map(|j| rng.random_range(lo[j]..hi[j]))
-            .collect();
-        let Some((goal, side)) = goal_from_seed(scene, &seed, params, &mut data)? else {
-            continue;
-        };
-        let margin = params.path_margin;
-        let mut free = |q: &[f64]| scene.is_free(q, margin, &mut check_data).unwrap_or(false);
-        let path = match rrt.plan(scene.home(), &goal, &mut free, &mut rng) {
-            Ok(p) => p,
-            Err(MomError::JointPlanning(_)) => {
-                plan_failures += 1;
-                continue;
-            }
-            Err(e) => return Err(e),
-        };
-        let smooth = rrt.shortcut(&path, &mut free, &mut rng);
-        let knots = rrt.resample(&smooth, params.knots)?;
+    let (planned, attempts, plan_failures) =
+        plan_with_attempts(scene, rrt, scene.home(), params, &mut rng)?;
+    if let Some((knots, side)) = planned {
         return Ok(OneTrajectory {
             knots,
             side,
-            goal_attempts: attempt,
+            goal_attempts: attempts,
             plan_failures,
         });
     }
@@ -305,6 +276,20 @@ pub fn plan_reach(
     rng: &mut ChaCha8Rng,
 ) -> Result<Option<PlannedReach>, MomError> {
     check_params(params)?;
+    Ok(plan_with_attempts(scene, rrt, start, params, rng)?.0)
+}
+
+/// The planning loop of [`plan_reach`] and of every trajectory of [`generate_reaching_memory`]: IK goals
+/// from seeds uniform in the box around the home pose, each tried with RRT-Connect from `start`, shortcut
+/// and resampled. Returns the reach (or `None` after [`ReachingParams::max_goal_attempts`] seeds), the
+/// seeds drawn and the plans that failed.
+fn plan_with_attempts(
+    scene: &ReachingScene,
+    rrt: &JointRrt,
+    start: &[f64],
+    params: &ReachingParams,
+    rng: &mut ChaCha8Rng,
+) -> Result<(Option<PlannedReach>, usize, usize), MomError> {
     let tree = scene.tree();
     let (lower, upper) = (tree.lower_limits(), tree.upper_limits());
     let home = scene.home();
@@ -317,7 +302,8 @@ pub fn plan_reach(
         .collect();
     let mut data = scene.data();
     let mut check_data = scene.data();
-    for _ in 0..params.max_goal_attempts {
+    let mut plan_failures = 0;
+    for attempt in 1..=params.max_goal_attempts {
         let seed: Vec<f64> = (0..lo.len())
             .map(|j| rng.random_range(lo[j]..hi[j]))
             .collect();
@@ -328,13 +314,17 @@ pub fn plan_reach(
         let mut free = |q: &[f64]| scene.is_free(q, margin, &mut check_data).unwrap_or(false);
         let path = match rrt.plan(start, &goal, &mut free, rng) {
             Ok(p) => p,
-            Err(MomError::JointPlanning(_)) => continue,
+            Err(MomError::JointPlanning(_)) => {
+                plan_failures += 1;
+                continue;
+            }
             Err(e) => return Err(e),
         };
         let smooth = rrt.shortcut(&path, &mut free, rng);
-        return Ok(Some((rrt.resample(&smooth, params.knots)?, side)));
+        let knots = rrt.resample(&smooth, params.knots)?;
+        return Ok((Some((knots, side)), attempt, plan_failures));
     }
-    Ok(None)
+    Ok((None, params.max_goal_attempts, plan_failures))
 }
 
 /// The IK goal from one seed, if it converges, is free and crosses the bar's plane.
