@@ -10,6 +10,7 @@
 //! | [`apparent`] | `get_zero_apparent_facet`, `get_zero_apparent_cofacet` | zero-apparent pairs |
 //! | [`reduction`] | `compute_pairs` | the sequential (and, with cocycles, blocked parallel) reduction |
 //! | [`concurrent`] | – | the concurrent reduction (threads > 1, no cocycles) |
+//! | [`edge_streams`] | – | an edge's coboundary as a lazy stream in pop order (dense, dimension 1) |
 //! | [`workspace`] | – | per-thread working heaps and buffers |
 //! | [`heaps`] | – | memory-capped growth and compaction of the working heaps |
 //! | [`intervals`] | – | a dimension's intervals and cocycles from its pairs |
@@ -71,6 +72,7 @@ mod coboundary;
 mod concurrent;
 mod dimension0;
 mod driver;
+mod edge_streams;
 mod heaps;
 mod intervals;
 mod reduction;
@@ -93,6 +95,8 @@ pub(crate) struct Params<V> {
     pub modulus: u32,
     pub cocycles: bool,
     pub threads: usize,
+    /// Lazy edge coboundaries in dimension 1 of dense inputs ([`edge_streams`]).
+    pub edge_streams: bool,
     /// Number of edges of length `<= threshold` (capacity of the edge list).
     pub n_edges: usize,
 }

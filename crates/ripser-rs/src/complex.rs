@@ -11,6 +11,10 @@ pub(crate) trait Complex<V: Value>: Sync {
     fn n(&self) -> usize;
     /// Heap bytes held by the complex (counted by the memory meter).
     fn heap_bytes(&self) -> u64;
+    /// Whether every pair of vertices is an edge (a distance matrix, not a graph).
+    fn is_dense(&self) -> bool {
+        false
+    }
     /// Length of the edge `{i, j}` (`i != j`), infinity if absent.
     fn edge_length(&self, i: usize, j: usize) -> V;
     /// All edges of length `<= thr` as `(length key, edge index)`, in no particular order, in a
@@ -165,6 +169,9 @@ impl<V: Value> Complex<V> for DenseLower<V> {
     fn n(&self) -> usize {
         self.n
     }
+    fn is_dense(&self) -> bool {
+        true
+    }
     fn heap_bytes(&self) -> u64 {
         (self.lower.capacity() * std::mem::size_of::<V>()) as u64
     }
@@ -262,6 +269,9 @@ impl<V: Value> DenseSquare<V> {
 impl<V: Value> Complex<V> for DenseSquare<V> {
     fn n(&self) -> usize {
         self.n
+    }
+    fn is_dense(&self) -> bool {
+        true
     }
     fn heap_bytes(&self) -> u64 {
         (self.rows.capacity() * std::mem::size_of::<V>()) as u64

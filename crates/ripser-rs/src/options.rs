@@ -39,6 +39,7 @@ pub struct RipsOptions {
     pub(crate) memory_cap_bytes: u64,
     pub(crate) cocycles: bool,
     pub(crate) dense_storage: DenseStorage,
+    pub(crate) edge_streams: bool,
 }
 
 impl Default for RipsOptions {
@@ -61,6 +62,7 @@ impl RipsOptions {
             memory_cap_bytes: DEFAULT_MEMORY_CAP_BYTES,
             cocycles: false,
             dense_storage: DenseStorage::Auto,
+            edge_streams: true,
         }
     }
     /// Highest homology dimension computed.
@@ -116,6 +118,17 @@ impl RipsOptions {
         self.dense_storage = storage;
         self
     }
+    /// Enumerate the coboundaries of edges lazily, in the order the reduction pops them
+    /// (dimension 1 of dense inputs; on by default). It needs every vertex's neighbours sorted by
+    /// length: `n^2` (value, vertex) pairs, 8 bytes each for `f32` input, 16 for `f64`, built
+    /// only if the memory cap grants them. On hard inputs (trajectory-segment matrices,
+    /// high-dimensional clouds) the reduction is several times faster and its working heaps a
+    /// fraction of the eager ones (`BENCHMARKS.md`); off saves the rows' memory. The barcode,
+    /// its order and the cocycles are the same either way.
+    pub fn edge_streams(mut self, on: bool) -> Self {
+        self.edge_streams = on;
+        self
+    }
     /// Validates the options.
     pub(crate) fn check(&self) -> Result<CheckedOptions, RipserError> {
         if self.threads == 0 {
@@ -151,6 +164,7 @@ impl RipsOptions {
             memory_cap_bytes: self.memory_cap_bytes,
             cocycles: self.cocycles,
             dense_storage: self.dense_storage,
+            edge_streams: self.edge_streams,
         })
     }
 }
@@ -168,6 +182,7 @@ pub(crate) struct CheckedOptions {
     pub memory_cap_bytes: u64,
     pub cocycles: bool,
     pub dense_storage: DenseStorage,
+    pub edge_streams: bool,
 }
 
 /// Trial-division primality test.

@@ -215,6 +215,22 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
         Some(top)
     }
 
+    /// Replaces the largest element by `e` (the heap must not be empty): one sift instead of a
+    /// pop and a push.
+    #[inline]
+    pub(crate) fn replace_top(&mut self, e: E) {
+        debug_assert!(self.len > 0);
+        // As in `pop`: the hole to a leaf along the largest children, then `e` up from there.
+        let mut i = 0;
+        while 4 * i + 1 < self.len {
+            self.touch_grandchildren(i);
+            let (m, c) = self.max_child(i);
+            self.set(i, m);
+            i = c;
+        }
+        self.sift_up(i, e);
+    }
+
     /// Moves the element at node `i` down to its place.
     fn sift_down(&mut self, mut i: usize) {
         let e = self.get(i);

@@ -293,6 +293,7 @@ fn run_complex<V: Value, C: Complex<V> + CollapseInput<V>>(
         modulus: opts.modulus,
         cocycles: opts.cocycles,
         threads: opts.threads,
+        edge_streams: opts.edge_streams,
         n_edges: m,
     };
     // Runtime guard: the input and the tables are in use from the start; the reduction's
@@ -731,14 +732,22 @@ mod tests {
 
     /// Under a cap well below the uncapped peak the working heaps are compacted (their cancelling
     /// entries dropped) instead of the reduction stopping; the barcode, in the same order, is the
-    /// uncapped one, and the metered peak stays under the cap, at 1 and 2 threads.
+    /// uncapped one, and the metered peak stays under the cap, at 1 and 2 threads. The heaps that
+    /// grow are the eager ones (dimension 1 with edge streams keeps them small: its peak is far
+    /// lower, and a cap at that peak is enough).
     #[test]
     fn capped_reduction_compacts_heaps() {
         let n = 160;
         let lower = tied_lower(n, 20, 7);
-        let opts = RipsOptions::new().max_dim(1);
-        let free = rips_lower_f64(n, &lower, &opts).unwrap();
+        let streams = RipsOptions::new().max_dim(1);
+        let free = rips_lower_f64(n, &lower, &streams).unwrap();
+        let streams_peak = LAST_PEAK.with(|c| c.get());
+        let opts = streams.clone().edge_streams(false);
+        assert_eq!(rips_lower_f64(n, &lower, &opts).unwrap(), free);
         let peak = LAST_PEAK.with(|c| c.get());
+        assert!(streams_peak < peak, "streams {streams_peak}, eager {peak}");
+        let at_peak = streams.memory_cap_bytes(streams_peak);
+        assert_eq!(rips_lower_f64(n, &lower, &at_peak).unwrap(), free);
         for (threads, cap) in [(1, peak * 3 / 10), (2, peak / 2)] {
             let capped = opts.clone().threads(threads).memory_cap_bytes(cap);
             assert_eq!(

@@ -194,6 +194,32 @@ proptest! {
         prop_assert_eq!(&full, &want);
     }
 
+    /// The lazy edge coboundaries (default) and the eager ones give the same intervals in the same
+    /// order and the same cocycles, for every modulus, thread count and threshold.
+    #[test]
+    fn edge_streams_match_eager_coboundaries(
+        (n, lower) in input(), max_dim in 1usize..=2, p_idx in 0usize..3, threads in 1usize..=2,
+        t in 0u8..5,
+    ) {
+        let p = [2u32, 3, 5][p_idx];
+        let dims = if n >= 2 { max_dim.min(n - 2) } else { 0 };
+        let mut opts = RipsOptions::new().max_dim(dims).modulus(p).threads(threads).cocycles(true);
+        if t < 4 {
+            opts = opts.threshold(f64::from(t));
+        }
+        let eager = opts.clone().edge_streams(false);
+        prop_assert_eq!(
+            &rips_lower_f64(n, &lower, &opts).unwrap(),
+            &rips_lower_f64(n, &lower, &eager).unwrap()
+        );
+        let lower32: Vec<f32> = lower.iter().map(|&x| x as f32).collect();
+        let (o, e) = (opts.clone().cocycles(false), eager.clone().cocycles(false));
+        prop_assert_eq!(
+            &rips_lower_f32(n, &lower32, &o).unwrap(),
+            &rips_lower_f32(n, &lower32, &e).unwrap()
+        );
+    }
+
     #[test]
     fn threshold_matches_brute_force((n, lower) in input(), max_dim in 0usize..=2, t in 0u8..4) {
         let dims = if n >= 2 { max_dim.min(n - 2) } else { 0 };
@@ -246,6 +272,33 @@ proptest! {
             let opts = RipsOptions::new().max_dim(dims).collapse(true).parallel_collapse(parallel).threads(threads);
             let got = rips_lower_f64(n, &lower, &opts).unwrap();
             prop_assert_eq!(sorted(&got, dims), sorted(&base, dims));
+        }
+    }
+}
+
+/// Edge streams against eager coboundaries where columns need long reductions: 120 vertices,
+/// tied (5 levels) and untied distances, moduli 2 and 3, one and two threads.
+#[test]
+fn edge_streams_match_eager_on_larger_inputs() {
+    use rand::{RngExt, SeedableRng};
+    let n = 120;
+    for (levels, p) in [(5u32, 2u32), (5, 3), (0, 2), (0, 3)] {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(u64::from(levels + p));
+        let lower: Vec<f64> = (0..n * (n - 1) / 2)
+            .map(|_| {
+                if levels == 0 {
+                    rng.random_range(0.0..1.0)
+                } else {
+                    f64::from(rng.random_range(0..levels))
+                }
+            })
+            .collect();
+        for threads in [1usize, 2] {
+            let o = RipsOptions::new().max_dim(1).modulus(p).threads(threads);
+            let streamed = rips_lower_f64(n, &lower, &o).unwrap();
+            let eager = rips_lower_f64(n, &lower, &o.clone().edge_streams(false)).unwrap();
+            assert_eq!(streamed, eager, "levels {levels} p {p} threads {threads}");
+            assert!(!streamed.intervals(1).is_empty());
         }
     }
 }

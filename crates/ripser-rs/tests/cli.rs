@@ -83,8 +83,10 @@ fn bad_inputs_fail_cleanly() {
     assert!(err.contains("prime"), "{err}");
 }
 
-/// `--memory-cap-mb`: a tied input whose up-front estimate fits in 2 MiB but whose reduction
-/// outgrows it, even with its working heaps compacted, fails with a clear message and exit code 1; a generous cap gives the normal output.
+/// `--memory-cap-mb`: a tied input whose up-front estimate fits in 2 MiB but whose eager reduction
+/// (`--eager-coboundaries`) outgrows it, even with its working heaps compacted, fails with a clear
+/// message and exit code 1; a generous cap gives the normal output, and so does the 2 MiB cap with
+/// the default edge streams (whose working heaps stay small).
 #[test]
 fn memory_cap_flag_stops_reduction() {
     use rand::{RngExt, SeedableRng};
@@ -99,7 +101,13 @@ fn memory_cap_flag_stops_reduction() {
         text.push('\n');
     }
     let (code, out, err) = run(
-        &["--format", "lower", "--memory-cap-mb", "2"],
+        &[
+            "--format",
+            "lower",
+            "--memory-cap-mb",
+            "2",
+            "--eager-coboundaries",
+        ],
         text.as_bytes(),
     );
     assert_eq!(code, 1, "stdout {out} stderr {err}");
@@ -116,6 +124,12 @@ fn memory_cap_flag_stops_reduction() {
     let (code, free, _) = run(&["--format", "lower"], text.as_bytes());
     assert_eq!(code, 0);
     assert_eq!(capped, free);
+    let (code, streamed, err) = run(
+        &["--format", "lower", "--memory-cap-mb", "2"],
+        text.as_bytes(),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(streamed, free);
 }
 
 /// Issue 15: `ripser-rs > /dev/full` exited 1 with nothing on stderr; it now says why.

@@ -60,6 +60,10 @@ struct Args {
     /// half the memory, slower), square (full rows). Same barcode either way.
     #[arg(long, default_value = "auto", value_name = "FORM")]
     dense_storage: String,
+    /// Enumerate edge coboundaries eagerly, as Ripser does (no sorted neighbour rows: 8 bytes per
+    /// matrix entry less memory, often several times slower on dense inputs). Same barcode.
+    #[arg(long)]
+    eager_coboundaries: bool,
     /// Input file (standard input if absent).
     filename: Option<String>,
 }
@@ -133,7 +137,8 @@ fn run(args: &Args) -> Result<String, String> {
                     mb.saturating_mul(1 << 20)
                 }),
         )
-        .dense_storage(dense_storage);
+        .dense_storage(dense_storage)
+        .edge_streams(!args.eager_coboundaries);
     if let Some(t) = args.threshold {
         options = options.threshold(f64::from(t));
     }

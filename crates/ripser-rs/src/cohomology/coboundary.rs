@@ -3,6 +3,7 @@
 //! `add_simplex_coboundary`. Coboundaries are never stored: they are enumerated on the fly from
 //! the combinatorial number system ([`Complex::for_each_cofacet`]).
 
+use super::edge_streams::{NeighborLists, StreamHeap, start_edge_stream};
 use super::{Workspace, with_vertex};
 use crate::adjacency_bits::AdjacencyBits;
 use crate::binomial::BinomialTable;
@@ -25,6 +26,9 @@ pub(super) struct Reducer<'a, V: Value, C: Complex<V>> {
     pub(super) n: usize,
     pub(super) thr: V,
     pub(super) p: u32,
+    /// Sorted neighbour rows for the lazy edge coboundaries of dimension 1 (dense inputs whose
+    /// rows the memory meter granted; see [`super::edge_streams`]).
+    pub(super) lists: Option<NeighborLists<V>>,
     inverse: Vec<u32>,
     _v: std::marker::PhantomData<V>,
 }
@@ -53,6 +57,7 @@ impl<'a, V: Value, C: Complex<V>> Reducer<'a, V, C> {
             n: cx.n(),
             thr,
             p,
+            lists: None,
             inverse,
             _v: std::marker::PhantomData,
         }
@@ -80,19 +85,16 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
 
     /// Pops entries until a nonzero combined entry is found (the pivot), which is removed.
     #[inline]
-    pub(super) fn pop_pivot(&self, heap: &mut QuaternaryHeap<V::Entry>) -> Option<V::Entry> {
+    pub(super) fn pop_pivot<H: PivotSource<V::Entry>>(&self, heap: &mut H) -> Option<V::Entry> {
         while let Some(top) = heap.pop() {
             // Coefficients are reduced (< p < 2^16), so the running sum stays below 2p.
             let mut coef = top.coef();
-            while let Some(nx) = heap.peek() {
-                if nx.idx() != top.idx() {
-                    break;
-                }
+            while heap.peek_idx() == Some(top.idx()) {
+                let Some(nx) = heap.pop() else { break };
                 coef += nx.coef();
                 if coef >= self.p {
                     coef -= self.p;
                 }
-                heap.pop();
             }
             if coef != 0 {
                 return Some(top.with_coef(coef));
@@ -101,16 +103,36 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         None
     }
 
+    /// The pivot of the working coboundary (its heap and its edge streams), left in place.
     #[inline]
-    pub(super) fn get_pivot(&self, heap: &mut QuaternaryHeap<V::Entry>) -> Option<V::Entry> {
-        let p = self.pop_pivot(heap);
+    pub(super) fn get_pivot(
+        &self,
+        ws: &mut Workspace<V::Entry>,
+    ) -> Result<Option<V::Entry>, OverCap> {
+        let Some(lists) = self.lists.as_ref().filter(|_| ws.streams.streams() > 0) else {
+            let p = self.pop_pivot(&mut ws.cob);
+            if let Some(e) = p {
+                ws.cob.push(e);
+            }
+            return Ok(p);
+        };
+        let p = self.pop_pivot(&mut Merged {
+            heap: &mut ws.cob,
+            streams: &mut ws.streams,
+            lists,
+            cx: self.cx,
+            binom: self.binom,
+        });
         if let Some(e) = p {
-            heap.push(e);
+            ws.reserve_cob(1, self.p)?;
+            ws.cob.push(e);
         }
-        p
+        Ok(p)
     }
 
-    /// Pushes `coef * coboundary(simplex)` onto the working coboundary.
+    /// Pushes `coef * coboundary(simplex)` onto the working coboundary (for an edge with the
+    /// neighbour rows: its triangles of the edge's own diameter onto the heap, the rest as a
+    /// stream).
     pub(super) fn add_simplex_coboundary(
         &self,
         ws: &mut Workspace<V::Entry>,
@@ -123,18 +145,32 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         let neg = self.neg(coef);
         let buf = &mut ws.buf;
         buf.clear();
-        self.cx.for_each_cofacet(
-            &ws.verts,
-            V::from_key(key),
-            idx,
-            self.thr,
-            self.binom,
-            false,
-            |d, i, odd, _| {
-                buf.push(V::Entry::new(d.key(), i, if odd { neg } else { coef }));
-                true
-            },
-        );
+        if let (Some(lists), &[a, b]) = (self.lists.as_ref(), &ws.verts[..]) {
+            ws.reserve_stream()?;
+            start_edge_stream(
+                &mut ws.streams,
+                &mut ws.buf,
+                (a, b),
+                key,
+                (coef, neg),
+                lists,
+                self.cx,
+                self.binom,
+            );
+        } else {
+            self.cx.for_each_cofacet(
+                &ws.verts,
+                V::from_key(key),
+                idx,
+                self.thr,
+                self.binom,
+                false,
+                |d, i, odd, _| {
+                    buf.push(V::Entry::new(d.key(), i, if odd { neg } else { coef }));
+                    true
+                },
+            );
+        }
         ws.reserve_cob(ws.buf.len(), self.p)?;
         ws.cob.append(&mut ws.buf);
         Ok(())
@@ -154,6 +190,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         adj: Option<&AdjacencyBits>,
     ) -> Result<ColumnStart<V::Entry>, OverCap> {
         ws.cob.clear();
+        ws.streams.clear();
         ws.red.clear();
         ws.buf.clear();
         // A simplex has at most n cofacets: the buffer never grows past this.
@@ -179,6 +216,11 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 }
             }
             check_emergent = false;
+            if self.lists.is_some() && dim == 1 {
+                // The emergent test is done: the coboundary can be a stream.
+                self.add_simplex_coboundary(ws, key, idx, 1, dim)?;
+                return Ok(Ok(self.get_pivot(ws)?));
+            }
         }
         let mut emergent = None;
         let buf = &mut ws.buf;
@@ -216,6 +258,52 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         }
         ws.reserve_cob(ws.buf.len(), self.p)?;
         ws.cob.append(&mut ws.buf);
-        Ok(Ok(self.get_pivot(&mut ws.cob)))
+        Ok(Ok(self.get_pivot(ws)?))
+    }
+}
+
+/// What [`Reducer::pop_pivot`] pops from: a heap, or a heap merged with edge streams.
+pub(super) trait PivotSource<E> {
+    fn pop(&mut self) -> Option<E>;
+    /// The index of the entry [`pop`](Self::pop) would return.
+    fn peek_idx(&self) -> Option<u64>;
+}
+
+impl<E: HeapEntry> PivotSource<E> for QuaternaryHeap<E> {
+    #[inline]
+    fn pop(&mut self) -> Option<E> {
+        QuaternaryHeap::pop(self)
+    }
+    #[inline]
+    fn peek_idx(&self) -> Option<u64> {
+        QuaternaryHeap::peek(self).map(E::idx)
+    }
+}
+
+/// The working coboundary: its heap and its edge streams, popped in one order.
+struct Merged<'w, 'c, E, V, C> {
+    heap: &'w mut QuaternaryHeap<E>,
+    streams: &'w mut StreamHeap<E>,
+    lists: &'c NeighborLists<V>,
+    cx: &'c C,
+    binom: &'c BinomialTable,
+}
+
+impl<E: HeapEntry, V: Value, C: Complex<V>> PivotSource<E> for Merged<'_, '_, E, V, C> {
+    #[inline]
+    fn pop(&mut self) -> Option<E> {
+        match (self.heap.peek(), self.streams.peek_slotted()) {
+            (Some(h), Some(s)) if s > h => self.streams.pop(self.lists, self.cx, self.binom),
+            (Some(_), _) => self.heap.pop(),
+            (None, Some(_)) => self.streams.pop(self.lists, self.cx, self.binom),
+            (None, None) => None,
+        }
+    }
+    #[inline]
+    fn peek_idx(&self) -> Option<u64> {
+        match (self.heap.peek(), self.streams.peek_slotted()) {
+            (Some(h), Some(s)) => Some(h.max(s).idx()),
+            (h, s) => h.or(s).map(E::idx),
+        }
     }
 }

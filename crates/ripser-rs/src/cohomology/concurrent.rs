@@ -385,6 +385,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
         task: Task,
     ) -> Result<(), OverCap> {
         ws.cob.clear();
+        ws.streams.clear();
         ws.red.clear();
         let j = match task {
             Task::Fresh(j) => {
@@ -422,7 +423,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 j
             }
         };
-        let mut pivot = self.get_pivot(&mut ws.cob);
+        let mut pivot = self.get_pivot(ws)?;
         while let Some(pv) = pivot {
             let Some(add) = self.next_addition(ws, dim, cols, phase, adj, j, pv)? else {
                 return Ok(());
@@ -431,7 +432,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 let c = self.mul(e.coef, add.factor);
                 self.add_simplex_coboundary(ws, e.key, e.idx, c, dim)?;
             }
-            pivot = self.get_pivot(&mut ws.cob);
+            pivot = self.get_pivot(ws)?;
         }
         lock(&phase.essential).push(j);
         Ok(())

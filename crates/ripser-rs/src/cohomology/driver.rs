@@ -1,6 +1,7 @@
 //! The barcode driver (Ripser's `compute_barcodes`): dimension 0, then for each dimension the
 //! reduction, its intervals and the assembly of the next dimension's columns.
 
+use super::edge_streams::NeighborLists;
 use super::{Params, RawBarcodes, Reducer};
 use crate::binomial::BinomialTable;
 use crate::complex::Complex;
@@ -19,19 +20,35 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
     params: &Params<V>,
     meter: &MemoryMeter,
 ) -> Result<RawBarcodes, RipserError> {
-    let red = Reducer::new(cx, binom, params.threshold, params.modulus);
+    let mut red = Reducer::new(cx, binom, params.threshold, params.modulus);
     let mut out = RawBarcodes {
         dims: vec![Vec::new(); params.max_dim + 1],
         cocycles: params
             .cocycles
             .then(|| vec![Vec::new(); params.max_dim + 1]),
     };
-    let run = |out: &mut RawBarcodes| -> Result<(), OverCap> {
+    let mut run = |out: &mut RawBarcodes| -> Result<(), OverCap> {
         meter.set_dim(0);
         let mut columns = red.compute_dim_0_pairs(params, meter, &mut out.dims[0])?;
         let mut out_claim = Claim::default();
+        let mut lists_claim = Claim::default();
         for dim in 1..=params.max_dim {
             meter.set_dim(dim);
+            if dim == 1 && params.edge_streams && cx.is_dense() {
+                // Lazy edge coboundaries, if the meter grants their rows (else the eager ones).
+                let counts = NeighborLists::<V>::row_lengths(cx, params.threshold, params.threads);
+                if lists_claim
+                    .set(meter, NeighborLists::<V>::bytes_for(&counts))
+                    .is_ok()
+                {
+                    red.lists = Some(NeighborLists::build(
+                        cx,
+                        params.threshold,
+                        &counts,
+                        params.threads,
+                    ));
+                }
+            }
             // Zero-apparent pairs stay out of the map: it starts empty and claims on growth.
             let mut map = pivot_map_with_capacity(0);
             let mut map_claim = Claim::default();
@@ -51,6 +68,8 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
             drop(edges);
             if dim == 1 {
                 columns.drop_apparent(meter);
+                red.lists = None;
+                lists_claim.release(meter);
             }
             red.record_intervals(dim, &columns.cols, &mut pairs, out, &mut out_claim, meter)?;
             pairs.release(meter);

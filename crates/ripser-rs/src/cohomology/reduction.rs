@@ -133,7 +133,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 ws.reserve_red(1, self.p)?;
                 ws.red.push(V::Entry::new(pv.key(), fidx, factor));
                 self.add_simplex_coboundary(ws, pv.key(), fidx, factor, dim)?;
-                pivot = self.get_pivot(&mut ws.cob);
+                pivot = self.get_pivot(ws)?;
                 continue;
             };
             let (k, ck) = unpack_pivot(packed);
@@ -148,7 +148,7 @@ impl<V: Value, C: Complex<V>> Reducer<'_, V, C> {
                 ws.red.push(V::Entry::new(e.key, e.idx, c));
                 self.add_simplex_coboundary(ws, e.key, e.idx, c, dim)?;
             }
-            pivot = self.get_pivot(&mut ws.cob);
+            pivot = self.get_pivot(ws)?;
         }
         Ok(None)
     }

@@ -4,6 +4,7 @@
 //! gives them back when the workspace is dropped.
 
 use super::VEntry;
+use super::edge_streams::StreamHeap;
 use super::heaps::reserve_heap;
 use crate::heap_entry::HeapEntry;
 use crate::memory_meter::{Claim, MemoryMeter, OverCap, capacity_within_cap, vec_bytes};
@@ -14,6 +15,8 @@ use crate::quaternary_heap::QuaternaryHeap;
 pub(super) struct Workspace<'m, E: HeapEntry> {
     pub(super) cob: QuaternaryHeap<E>,
     pub(super) red: QuaternaryHeap<E>,
+    /// The lazily enumerated edge coboundaries of the working coboundary (dimension 1, dense).
+    pub(super) streams: StreamHeap<E>,
     pub(super) buf: Vec<E>,
     pub(super) verts: Vec<usize>,
     /// Scratch vertex lists of the zero-apparent-pair test.
@@ -23,6 +26,7 @@ pub(super) struct Workspace<'m, E: HeapEntry> {
     pub(super) meter: &'m MemoryMeter,
     cob_claim: Claim,
     red_claim: Claim,
+    streams_claim: Claim,
     buf_claim: Claim,
     pub(super) v_out_claim: Claim,
 }
@@ -32,6 +36,7 @@ impl<'m, E: HeapEntry> Workspace<'m, E> {
         Self {
             cob: QuaternaryHeap::new(E::new(0, 0, 0)),
             red: QuaternaryHeap::new(E::new(0, 0, 0)),
+            streams: StreamHeap::default(),
             buf: Vec::new(),
             verts: Vec::new(),
             tverts: Vec::new(),
@@ -40,6 +45,7 @@ impl<'m, E: HeapEntry> Workspace<'m, E> {
             meter,
             cob_claim: Claim::default(),
             red_claim: Claim::default(),
+            streams_claim: Claim::default(),
             buf_claim: Claim::default(),
             v_out_claim: Claim::default(),
         }
@@ -55,6 +61,25 @@ impl<'m, E: HeapEntry> Workspace<'m, E> {
     #[inline]
     pub(super) fn reserve_red(&mut self, k: usize, p: u32) -> Result<(), OverCap> {
         reserve_heap(&mut self.red, &mut self.red_claim, self.meter, k, p)
+    }
+
+    /// Makes room for one more stream in the working coboundary (amortised doubling).
+    #[inline]
+    pub(super) fn reserve_stream(&mut self) -> Result<(), OverCap> {
+        let need = self.streams.streams() + 1;
+        if need > self.streams.capacity() {
+            let cap = capacity_within_cap(
+                self.meter,
+                self.streams_claim.bytes(),
+                self.streams.capacity(),
+                need.max(64),
+                StreamHeap::<E>::bytes_for,
+            );
+            self.streams_claim
+                .at_least(self.meter, StreamHeap::<E>::bytes_for(cap))?;
+            self.streams.reserve_total(cap);
+        }
+        Ok(())
     }
 
     /// Makes room for the (at most `n`) cofacets of one simplex in the buffer.
@@ -90,6 +115,7 @@ impl<E: HeapEntry> Drop for Workspace<'_, E> {
     fn drop(&mut self) {
         self.cob_claim.release(self.meter);
         self.red_claim.release(self.meter);
+        self.streams_claim.release(self.meter);
         self.buf_claim.release(self.meter);
         self.v_out_claim.release(self.meter);
     }
