@@ -21,6 +21,11 @@
 //! the map is tested for a zero-apparent facet, whose coboundary is then added (as in Ripser
 //! 1.2).
 //!
+//! Beyond Ripser: in dimension 1 of dense inputs an added edge's coboundary is not pushed onto
+//! the working heap triangle by triangle but merged in as a lazy stream, in pop order, from its
+//! two ends' neighbour rows sorted by length ([`edge_streams`]; `RipsOptions::edge_streams`). The
+//! columns, pivots and barcode are Ripser's; the work is only what the pivot search reads.
+//!
 //! Filtration order (Ripser's): simplices by diameter, ties by *decreasing* combinatorial index.
 //! Columns are processed in the reverse order (diameter descending, index ascending); the pivot of
 //! a coboundary column is its entry that comes first in the filtration.

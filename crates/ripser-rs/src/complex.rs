@@ -11,9 +11,16 @@ pub(crate) trait Complex<V: Value>: Sync {
     fn n(&self) -> usize;
     /// Heap bytes held by the complex (counted by the memory meter).
     fn heap_bytes(&self) -> u64;
-    /// Whether every pair of vertices is an edge (a distance matrix, not a graph).
-    fn is_dense(&self) -> bool {
-        false
+    /// Calls `f(c, d(v, c))` for every neighbour `c != v` of `v` with `d(v, c) <= thr`.
+    fn for_each_neighbor<F: FnMut(usize, V)>(&self, v: usize, thr: V, mut f: F) {
+        for c in 0..self.n() {
+            if c != v {
+                let d = self.edge_length(v, c);
+                if d <= thr {
+                    f(c, d);
+                }
+            }
+        }
     }
     /// Length of the edge `{i, j}` (`i != j`), infinity if absent.
     fn edge_length(&self, i: usize, j: usize) -> V;
@@ -169,9 +176,6 @@ impl<V: Value> Complex<V> for DenseLower<V> {
     fn n(&self) -> usize {
         self.n
     }
-    fn is_dense(&self) -> bool {
-        true
-    }
     fn heap_bytes(&self) -> u64 {
         (self.lower.capacity() * std::mem::size_of::<V>()) as u64
     }
@@ -269,9 +273,6 @@ impl<V: Value> DenseSquare<V> {
 impl<V: Value> Complex<V> for DenseSquare<V> {
     fn n(&self) -> usize {
         self.n
-    }
-    fn is_dense(&self) -> bool {
-        true
     }
     fn heap_bytes(&self) -> u64 {
         (self.rows.capacity() * std::mem::size_of::<V>()) as u64
@@ -383,6 +384,13 @@ impl<V: Value> SparseGraph<V> {
 impl<V: Value> Complex<V> for SparseGraph<V> {
     fn n(&self) -> usize {
         self.neighbors.len()
+    }
+    fn for_each_neighbor<F: FnMut(usize, V)>(&self, v: usize, thr: V, mut f: F) {
+        for &(c, d) in &self.neighbors[v] {
+            if c != v && d <= thr {
+                f(c, d);
+            }
+        }
     }
     fn heap_bytes(&self) -> u64 {
         let per = std::mem::size_of::<(usize, V)>() as u64;

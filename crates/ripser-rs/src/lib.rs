@@ -58,9 +58,15 @@
 //!   the cocycles are the same for every thread count.
 //! - [`RipsOptions::dense_storage`]: full rows (the default up to 16 384 points, faster) or the
 //!   lower triangle (half the memory).
+//! - [`RipsOptions::edge_streams`] (on): dimension 1 of dense inputs merges each added edge's
+//!   coboundary lazily, in pop order, from length-sorted neighbour rows (`n^2` (value, vertex)
+//!   pairs, granted by the memory cap or not used), where Ripser pushes all its triangles: the
+//!   same barcode and cocycles, several times faster on hard inputs such as trajectory-segment
+//!   matrices, with far smaller working heaps.
 //!
 //! How the engine does it (the memory cap, the parallel schemes, the zero-apparent pairs left
-//! out) is told in its modules' docs: `cohomology` (and its files along Ripser's seams), `rips`
+//! out, the edge streams) is told in its modules' docs: `cohomology` (and its files along
+//! Ripser's seams, and `edge_streams`), `rips`
 //! (the up-front estimate, dense storage), `edge_collapse`, `memory_meter`.
 
 mod adjacency_bits;

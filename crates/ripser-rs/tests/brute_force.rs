@@ -195,7 +195,8 @@ proptest! {
     }
 
     /// The lazy edge coboundaries (default) and the eager ones give the same intervals in the same
-    /// order and the same cocycles, for every modulus, thread count and threshold.
+    /// order and the same cocycles, for every modulus, thread count and threshold, on dense inputs
+    /// and sparse graphs.
     #[test]
     fn edge_streams_match_eager_coboundaries(
         (n, lower) in input(), max_dim in 1usize..=2, p_idx in 0usize..3, threads in 1usize..=2,
@@ -217,6 +218,20 @@ proptest! {
         prop_assert_eq!(
             &rips_lower_f32(n, &lower32, &o).unwrap(),
             &rips_lower_f32(n, &lower32, &e).unwrap()
+        );
+        // A sparse graph: the edges of length 0, 1 or 3 only (absent edges have infinite length).
+        let mut edges = Vec::new();
+        for i in 1..n {
+            for j in 0..i {
+                let d = lower[i * (i - 1) / 2 + j];
+                if d != 2.0 {
+                    edges.push((i, j, d));
+                }
+            }
+        }
+        prop_assert_eq!(
+            &rips_sparse(n, &edges, &opts).unwrap(),
+            &rips_sparse(n, &edges, &eager).unwrap()
         );
     }
 

@@ -96,6 +96,9 @@ def main() -> None:
                    help="timed calls on inputs where one call exceeds 5 s (0: time the single call)")
     p.add_argument("--only", help="comma-separated input names to run (default: all)")
     p.add_argument("--quick", action="store_true", help="leave out the real cart-pole segment matrix")
+    p.add_argument("--skip", default="",
+                   help="comma-separated INPUT:TOOL pairs not to run (e.g. cartpole_segments_1000:giotto_ph_collapse, "
+                        "662 s per call); their times are null")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="write the results as JSON here")
     a = p.parse_args()
@@ -118,6 +121,8 @@ def main() -> None:
         giotto_c = lambda: ripser_parallel(X, maxdim=maxdim, metric=metric, n_threads=1, collapse_edges=True)  # noqa: E731
         fns = [("ripser_py", theirs), ("giotto_ph", giotto), ("giotto_ph_collapse", giotto_c),
                ("ours", ours), ("ours_collapse", ours_c)]
+        skip = {t for pair in a.skip.split(",") if pair for i, t in [pair.split(":", 1)] if i == name}
+        fns = [(k, f) for k, f in fns if k not in skip or k in ("ripser_py", "ours", "ours_collapse")]
         first: Dict[str, float] = {}
         dgms: Dict[str, Any] = {}
         for k, f in fns:
@@ -129,7 +134,11 @@ def main() -> None:
         slow = first["ripser_py"] > 5.0
         reps = a.slow_reps if slow else a.reps
         # The first calls were the untimed warm-up; on slow inputs with --slow-reps 0 they are the timing.
-        t = {k: (first[k] if slow and reps == 0 else _time(f, reps)) for k, f in fns}
+        t: Dict[str, Any] = {k: (first[k] if slow and reps == 0 else _time(f, reps)) for k, f in fns}
+        for k in skip:
+            t.setdefault(k, None)
+        nan = float("nan")
+        g, gc = t.get("giotto_ph") or nan, t.get("giotto_ph_collapse") or nan
         best = min(t["ours"], t["ours_collapse"])
         row = {
             "input": name,
@@ -140,20 +149,21 @@ def main() -> None:
             "timed_calls": 1 if slow and reps == 0 else reps,
             "speedup_vs_ripser_py": t["ripser_py"] / t["ours"],
             "speedup_vs_ripser_py_collapse": t["ripser_py"] / t["ours_collapse"],
-            "speedup_vs_giotto_ph": t["giotto_ph"] / t["ours"],
-            "speedup_vs_giotto_ph_collapse": t["giotto_ph_collapse"] / t["ours_collapse"],
+            "speedup_vs_giotto_ph": g / t["ours"],
+            "speedup_vs_giotto_ph_collapse": gc / t["ours_collapse"],
             "best_speedup_vs_ripser_py": t["ripser_py"] / best,
-            "best_speedup_vs_giotto_ph": min(t["giotto_ph"], t["giotto_ph_collapse"]) / best,
+            "best_speedup_vs_giotto_ph": min(g, gc) / best,
         }
-        rows.append(row)
         print(
-            f"{name:<22} ripser.py {t['ripser_py']:8.3f}s  giotto-ph {t['giotto_ph']:8.3f}s / {t['giotto_ph_collapse']:8.3f}s  "
+            f"{name:<22} ripser.py {t['ripser_py']:8.3f}s  giotto-ph {g:8.3f}s / {gc:8.3f}s  "
             f"ours {t['ours']:8.3f}s  ours+collapse {t['ours_collapse']:8.3f}s  "
             f"x ripser.py {row['speedup_vs_ripser_py']:5.1f} / {row['speedup_vs_ripser_py_collapse']:5.1f}  "
             f"x giotto {row['speedup_vs_giotto_ph']:5.2f} / {row['speedup_vs_giotto_ph_collapse']:5.2f}  "
             f"same {same}",
             flush=True,
         )
+        # Skipped tools' ratios are NaN above; JSON gets null.
+        rows.append({k: (None if isinstance(v, float) and v != v else v) for k, v in row.items()})
         _write(a, rows)
 
 

@@ -34,7 +34,7 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
         let mut lists_claim = Claim::default();
         for dim in 1..=params.max_dim {
             meter.set_dim(dim);
-            if dim == 1 && params.edge_streams && cx.is_dense() {
+            if dim == 1 && params.edge_streams {
                 // Lazy edge coboundaries, if the meter grants their rows (else the eager ones).
                 let counts = NeighborLists::<V>::row_lengths(cx, params.threshold, params.threads);
                 if lists_claim

@@ -1,4 +1,4 @@
-//! The coboundary of an edge as a lazy stream in filtration order, for dense complexes.
+//! The coboundary of an edge as a lazy stream in filtration order.
 //!
 //! Ripser adds a simplex's coboundary to the working column by pushing every cofacet onto the
 //! working heap. For an edge of `n` vertices that is up to `n - 2` triangles, and a hard column
@@ -23,8 +23,10 @@
 //! exactly those of the eager enumeration; only the work differs: a triangle is produced only if
 //! the reduction gets that far, and the heap of heads has one entry per added edge.
 //!
-//! Used for dimension 1 of dense inputs, whose rows cost `n^2` (value, vertex) pairs: twice the
-//! full matrix for `f32`. When the memory meter refuses them, the eager enumeration is kept.
+//! Used for dimension 1 of dense inputs, whose rows cost `n^2` (value, vertex) pairs (twice the
+//! full matrix for `f32`), and of sparse graphs (twice the edges; there an absent edge has
+//! infinite length, so its triangles are never emitted). When the memory meter refuses the rows,
+//! the eager enumeration is kept.
 
 use rayon::prelude::*;
 
@@ -52,16 +54,15 @@ impl<V: Value> NeighborLists<V> {
 
     /// How many neighbours within `thr` each vertex of `cx` has (the rows' lengths).
     pub(super) fn row_lengths<C: Complex<V>>(cx: &C, thr: V, threads: usize) -> Vec<usize> {
-        let n = cx.n();
         let count = |v: usize| {
-            (0..n)
-                .filter(|&c| c != v && cx.edge_length(v, c) <= thr)
-                .count()
+            let mut k = 0usize;
+            cx.for_each_neighbor(v, thr, |_, _| k += 1);
+            k
         };
         if threads > 1 {
-            (0..n).into_par_iter().map(count).collect()
+            (0..cx.n()).into_par_iter().map(count).collect()
         } else {
-            (0..n).map(count).collect()
+            (0..cx.n()).map(count).collect()
         }
     }
 
@@ -71,7 +72,6 @@ impl<V: Value> NeighborLists<V> {
     pub(super) fn build<C: Complex<V>>(cx: &C, thr: V, counts: &[usize], threads: usize) -> Self {
         let n = cx.n();
         debug_assert_eq!(counts.len(), n);
-        let within = |v: usize, c: usize| c != v && cx.edge_length(v, c) <= thr;
         let mut starts = Vec::with_capacity(n + 1);
         starts.push(0usize);
         for c in counts {
@@ -88,12 +88,12 @@ impl<V: Value> NeighborLists<V> {
         }
         let fill = |(v, row): (usize, &mut [(V, u32)])| {
             let mut k = 0;
-            for c in 0..n {
-                if within(v, c) {
-                    row[k] = (cx.edge_length(v, c), c as u32);
-                    k += 1;
+            cx.for_each_neighbor(v, thr, |c, d| {
+                if let Some(slot) = row.get_mut(k) {
+                    *slot = (d, c as u32);
                 }
-            }
+                k += 1;
+            });
             row.sort_unstable_by(|x, y| x.0.key().cmp(&y.0.key()).then(y.1.cmp(&x.1)));
         };
         if threads > 1 {
