@@ -6,7 +6,7 @@ use super::{Params, RawBarcodes, Reducer};
 use crate::binomial::BinomialTable;
 use crate::complex::Complex;
 use crate::error::RipserError;
-use crate::memory_meter::{Claim, MemoryMeter, OverCap, map_bytes};
+use crate::memory_meter::{Claim, MemoryMeter, OverCap, map_bytes, vec_bytes};
 use crate::pivot_map::pivot_map_with_capacity;
 use crate::value::Value;
 
@@ -34,20 +34,23 @@ pub(crate) fn compute_barcodes<V: Value, C: Complex<V>>(
         let mut lists_claim = Claim::default();
         for dim in 1..=params.max_dim {
             meter.set_dim(dim);
-            if dim == 1 && params.edge_streams {
-                // Lazy edge coboundaries, if the meter grants their rows (else the eager ones).
-                let counts = NeighborLists::<V>::row_lengths(cx, params.threshold, params.threads);
-                if lists_claim
-                    .set(meter, NeighborLists::<V>::bytes_for(&counts))
-                    .is_ok()
+            // Lazy edge coboundaries, if the meter and the allocator grant their rows (else the
+            // eager ones). Rows hold vertices as `u32`.
+            if dim == 1 && params.edge_streams && u32::try_from(cx.n()).is_ok() {
+                let mut counts_claim = Claim::default();
+                if counts_claim.set(meter, vec_bytes::<usize>(cx.n())).is_ok()
+                    && let Some(counts) =
+                        NeighborLists::<V>::row_lengths(cx, params.threshold, params.threads)
+                    && lists_claim
+                        .set(meter, NeighborLists::<V>::bytes_for(&counts))
+                        .is_ok()
                 {
-                    red.lists = Some(NeighborLists::build(
-                        cx,
-                        params.threshold,
-                        &counts,
-                        params.threads,
-                    ));
+                    red.lists = NeighborLists::build(cx, params.threshold, &counts, params.threads);
+                    if red.lists.is_none() {
+                        lists_claim.release(meter);
+                    }
                 }
+                counts_claim.release(meter);
             }
             // Zero-apparent pairs stay out of the map: it starts empty and claims on growth.
             let mut map = pivot_map_with_capacity(0);

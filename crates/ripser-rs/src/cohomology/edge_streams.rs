@@ -52,33 +52,43 @@ impl<V: Value> NeighborLists<V> {
             + (counts.len() as u64 + 1) * std::mem::size_of::<usize>() as u64
     }
 
-    /// How many neighbours within `thr` each vertex of `cx` has (the rows' lengths).
-    pub(super) fn row_lengths<C: Complex<V>>(cx: &C, thr: V, threads: usize) -> Vec<usize> {
-        let count = |v: usize| {
-            let mut k = 0usize;
-            cx.for_each_neighbor(v, thr, |_, _| k += 1);
-            k
-        };
+    /// How many neighbours within `thr` each vertex of `cx` has (the rows' lengths); `None` if
+    /// the allocator refuses the `n` counts.
+    pub(super) fn row_lengths<C: Complex<V>>(cx: &C, thr: V, threads: usize) -> Option<Vec<usize>> {
+        let mut counts = Vec::new();
+        counts.try_reserve_exact(cx.n()).ok()?;
+        counts.resize(cx.n(), 0usize);
+        let count = |(v, k): (usize, &mut usize)| cx.for_each_neighbor(v, thr, |_, _| *k += 1);
         if threads > 1 {
-            (0..cx.n()).into_par_iter().map(count).collect()
+            counts.par_iter_mut().enumerate().for_each(count);
         } else {
-            (0..cx.n()).map(count).collect()
+            counts.iter_mut().enumerate().for_each(count);
         }
+        Some(counts)
     }
 
     /// The lists of `cx` up to `thr`, whose rows have the lengths `counts`
     /// ([`row_lengths`](Self::row_lengths)); rows sorted in parallel on the caller's pool when
-    /// `threads > 1` (the result does not depend on it).
-    pub(super) fn build<C: Complex<V>>(cx: &C, thr: V, counts: &[usize], threads: usize) -> Self {
+    /// `threads > 1` (the result does not depend on it). `None` if the allocator refuses them
+    /// (the caller has claimed [`bytes_for`](Self::bytes_for) from the meter).
+    pub(super) fn build<C: Complex<V>>(
+        cx: &C,
+        thr: V,
+        counts: &[usize],
+        threads: usize,
+    ) -> Option<Self> {
         let n = cx.n();
         debug_assert_eq!(counts.len(), n);
-        let mut starts = Vec::with_capacity(n + 1);
+        let mut starts = Vec::new();
+        starts.try_reserve_exact(n + 1).ok()?;
         starts.push(0usize);
         for c in counts {
             starts.push(starts.last().copied().unwrap_or(0) + c);
         }
         let total = starts[n];
-        let mut items = vec![(V::ZERO, 0u32); total];
+        let mut items = Vec::new();
+        items.try_reserve_exact(total).ok()?;
+        items.resize(total, (V::ZERO, 0u32));
         let mut rows: Vec<(usize, &mut [(V, u32)])> = Vec::with_capacity(n);
         let mut rest: &mut [(V, u32)] = &mut items;
         for (v, &c) in counts.iter().enumerate() {
@@ -101,7 +111,7 @@ impl<V: Value> NeighborLists<V> {
         } else {
             rows.into_iter().for_each(fill);
         }
-        Self { starts, items }
+        Some(Self { starts, items })
     }
 
     #[inline]
@@ -376,7 +386,7 @@ mod tests {
             let a = 1 + pick.0 % (n - 1);
             let b = pick.1 % a;
             prop_assume!(cx.edge_length(a, b) <= thr);
-            let lists = NeighborLists::build(&cx, thr, &NeighborLists::row_lengths(&cx, thr, 1), 1);
+            let lists = NeighborLists::build(&cx, thr, &NeighborLists::row_lengths(&cx, thr, 1).unwrap(), 1).unwrap();
             let want = eager_sorted(&cx, a, b, thr, &binom);
             let got = streamed_sorted(&cx, &lists, a, b, &binom);
             prop_assert_eq!(got, want);
@@ -387,15 +397,15 @@ mod tests {
     fn parallel_build_equals_sequential() {
         let cx = matrix(40, &[3, 1, 4, 1, 5, 9, 2, 6, 5, 3, 5, 8, 9, 7]);
         let binom = BinomialTable::new(40, 4, 2).unwrap();
-        let counts = NeighborLists::row_lengths(&cx, 5.0, 1);
-        let seq = NeighborLists::build(&cx, 5.0, &counts, 1);
+        let counts = NeighborLists::row_lengths(&cx, 5.0, 1).unwrap();
+        let seq = NeighborLists::build(&cx, 5.0, &counts, 1).unwrap();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()
             .unwrap();
         let par = pool.install(|| {
-            let counts = NeighborLists::row_lengths(&cx, 5.0, 2);
-            NeighborLists::build(&cx, 5.0, &counts, 2)
+            let counts = NeighborLists::row_lengths(&cx, 5.0, 2).unwrap();
+            NeighborLists::build(&cx, 5.0, &counts, 2).unwrap()
         });
         assert_eq!(seq.starts, par.starts);
         assert!(seq.items.iter().zip(&par.items).all(|(x, y)| x == y));
