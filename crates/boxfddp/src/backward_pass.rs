@@ -81,7 +81,7 @@ pub(crate) fn backward_pass(
         // `#[target_feature(enable = "avx2")]` function; the function itself is safe code.
         return unsafe { backward_pass_avx2(problem, ws, preg, is_feasible, opts) };
     }
-    backward_pass_impl(problem, ws, preg, is_feasible, opts)
+    backward_pass_sized(problem, ws, preg, is_feasible, opts)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -93,18 +93,56 @@ fn backward_pass_avx2(
     is_feasible: bool,
     opts: BoxOptions,
 ) -> Result<(), BackwardFailure> {
-    backward_pass_impl(problem, ws, preg, is_feasible, opts)
+    backward_pass_sized(problem, ws, preg, is_feasible, opts)
 }
 
+/// The recursion compiled for the state and control sizes of the bundled models (the cart-pole's
+/// 4 x 1, the quadrotor's 12 x 4), so that every kernel's size is a constant, and for any other
+/// size with the sizes read at run time: the same operations in the same order either way.
 #[inline(always)]
-fn backward_pass_impl(
+fn backward_pass_sized(
     problem: &Problem,
     ws: &mut Workspace,
     preg: f64,
     is_feasible: bool,
     opts: BoxOptions,
 ) -> Result<(), BackwardFailure> {
-    let (nx, nu, horizon) = (ws.nx, ws.nu, ws.horizon);
+    match compiled_sizes(ws) {
+        (4, 1) => backward_pass_impl::<4, 1>(problem, ws, preg, is_feasible, opts),
+        (12, 4) => backward_pass_impl::<12, 4>(problem, ws, preg, is_feasible, opts),
+        _ => backward_pass_impl::<0, 0>(problem, ws, preg, is_feasible, opts),
+    }
+}
+
+/// The `(nx, nu)` the passes dispatch on (in this crate's unit tests, `(0, 0)`, the run-time sizes'
+/// path, while [`DYNAMIC_SIZES`] is set).
+#[inline(always)]
+pub(crate) fn compiled_sizes(ws: &Workspace) -> (usize, usize) {
+    #[cfg(test)]
+    if DYNAMIC_SIZES.with(std::cell::Cell::get) {
+        return (0, 0);
+    }
+    (ws.nx, ws.nu)
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Forces the passes onto their run-time-size path (the tests compare it with the fixed sizes').
+    pub(crate) static DYNAMIC_SIZES: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `NX`, `NU`: the sizes when known at compile time (0: read from the workspace).
+#[inline(always)]
+fn backward_pass_impl<const NX: usize, const NU: usize>(
+    problem: &Problem,
+    ws: &mut Workspace,
+    preg: f64,
+    is_feasible: bool,
+    opts: BoxOptions,
+) -> Result<(), BackwardFailure> {
+    let nx = if NX > 0 { NX } else { ws.nx };
+    let nu = if NX > 0 { NU } else { ws.nu };
+    let horizon = ws.horizon;
     // Terminal node.
     {
         let vxx = ws.vxx[horizon].as_mut_slice();
@@ -135,10 +173,8 @@ fn backward_pass_impl(
             sfx.build(fx);
             sfu.build(fu);
             let vxx_finite = dense::is_finite(vxx_next);
-            w.fill(0.0);
-            sfx.gemm::<true>(nx, vxx_next, fx, w, vxx_finite);
-            wu.fill(0.0);
-            sfu.gemm::<true>(nx, vxx_next, fu, wu, vxx_finite);
+            sfx.gemm_into(nx, vxx_next, fx, w, vxx_finite);
+            sfu.gemm_into(nx, vxx_next, fu, wu, vxx_finite);
             let (w_finite, wu_finite) = (dense::is_finite(w), dense::is_finite(wu));
             dense::transpose(nx, nx, w, wt);
             dense::transpose(nx, nu, wu, wut);
@@ -166,10 +202,10 @@ fn backward_pass_impl(
 
         let boxed = match problem.running()[t].bounds.as_ref() {
             Some(b) if opts.use_box && (is_feasible || opts.when_infeasible) && ws.bounded[t] => {
-                box_gains(ws, t, b, opts.consistent, opts.interior_feedback)?
+                box_gains(ws, t, nx, nu, b, opts.consistent, opts.interior_feedback)?
             }
             _ => {
-                unconstrained_gains(ws, t)?;
+                unconstrained_gains(ws, t, nx, nu)?;
                 false
             }
         };
@@ -231,8 +267,12 @@ fn backward_pass_impl(
 /// `k = Quu^-1 Qu`, `K = Quu^-1 Qxu^T` by Cholesky (DDP and FDDP, and the box variants without bounds or
 /// while infeasible).
 #[inline(always)]
-fn unconstrained_gains(ws: &mut Workspace, t: usize) -> Result<(), BackwardFailure> {
-    let (nx, nu) = (ws.nx, ws.nu);
+fn unconstrained_gains(
+    ws: &mut Workspace,
+    t: usize,
+    nx: usize,
+    nu: usize,
+) -> Result<(), BackwardFailure> {
     if nu == 0 {
         return Ok(());
     }
@@ -253,14 +293,16 @@ fn unconstrained_gains(ws: &mut Workspace, t: usize) -> Result<(), BackwardFailu
 /// `k` (Crocoddyl's sign-flipped warm start); clamped rows of `K` are zeroed, and the clamped entries of `Qu`
 /// unless `consistent`. Returns true (the knot's gains came from the box QP).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn box_gains(
     ws: &mut Workspace,
     t: usize,
+    nx: usize,
+    nu: usize,
     bounds: &ocp_core::ControlBounds,
     consistent: bool,
     interior: Option<f64>,
 ) -> Result<bool, BackwardFailure> {
-    let (nx, nu) = (ws.nx, ws.nu);
     let (lower, upper, u) = (
         bounds.lower().as_slice(),
         bounds.upper().as_slice(),
@@ -350,4 +392,84 @@ fn box_gains(
         }
     }
     Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DYNAMIC_SIZES;
+    use crate::{DdpSolver, DdpVariant, SolverParams};
+    use dynamics::{CartpoleTask, QuadrotorTask, paper_cartpole_problem, paper_quadrotor_problem};
+    use ocp_core::nalgebra::DVector;
+    use ocp_core::{InitialGuess, NoObserver, Problem, Solver};
+
+    /// The passes compiled for the cart-pole's 4 x 1 and the quadrotor's 12 x 4 give the solves of the
+    /// run-time-size path bit for bit (iterations, costs, every state and control), with Crocoddyl's
+    /// parameters and the project's default, for Box-FDDP and FDDP, from feasible and infeasible starts.
+    #[test]
+    fn fixed_size_passes_equal_the_run_time_size_path_bit_for_bit() {
+        let problems: Vec<(Problem, usize)> = vec![
+            (
+                paper_cartpole_problem(
+                    DVector::from_vec(vec![0.3, 2.5, -0.4, 1.0]),
+                    &CartpoleTask::default(),
+                )
+                .unwrap(),
+                1,
+            ),
+            (
+                paper_quadrotor_problem(
+                    DVector::from_vec(vec![
+                        -1.2, 0.8, 0.4, 0.1, -0.2, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                    ]),
+                    &QuadrotorTask::default(),
+                )
+                .unwrap(),
+                4,
+            ),
+        ];
+        for (problem, nu) in &problems {
+            let horizon = problem.running().len();
+            let nx = problem.x0().len();
+            let us = vec![DVector::from_element(*nu, 0.1); horizon];
+            for feasible in [true, false] {
+                let guess = if feasible {
+                    InitialGuess::from_controls(problem, us.clone()).unwrap()
+                } else {
+                    let xs = vec![problem.x0().clone(); horizon + 1];
+                    InitialGuess::from_states_controls(problem, xs, us.clone(), false).unwrap()
+                };
+                for variant in [DdpVariant::BoxFddp, DdpVariant::Fddp] {
+                    for params in [SolverParams::crocoddyl(variant), SolverParams::new(variant)] {
+                        let solve = |dynamic: bool| {
+                            DYNAMIC_SIZES.with(|c| c.set(dynamic));
+                            let mut s = DdpSolver::new(params.clone().check().unwrap());
+                            let out = s.solve(problem, &guess, &mut NoObserver).unwrap();
+                            DYNAMIC_SIZES.with(|c| c.set(false));
+                            out
+                        };
+                        let (fixed, dynamic) = (solve(false), solve(true));
+                        let what = format!("nx {nx} feasible {feasible} {variant:?}");
+                        assert_eq!(fixed.iterations, dynamic.iterations, "{what}");
+                        assert_eq!(fixed.cost.to_bits(), dynamic.cost.to_bits(), "{what}");
+                        let bits = |v: &[DVector<f64>]| -> Vec<u64> {
+                            v.iter()
+                                .flat_map(|x| x.iter().map(|e| e.to_bits()))
+                                .collect()
+                        };
+                        assert_eq!(
+                            bits(&fixed.trajectory.xs),
+                            bits(&dynamic.trajectory.xs),
+                            "{what}"
+                        );
+                        assert_eq!(
+                            bits(&fixed.trajectory.us),
+                            bits(&dynamic.trajectory.us),
+                            "{what}"
+                        );
+                        assert!(fixed.iterations > 1, "{what}");
+                    }
+                }
+            }
+        }
+    }
 }

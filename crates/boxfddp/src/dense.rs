@@ -191,6 +191,26 @@ impl SparseCols {
     /// product runs dense, so that `inf * 0` gives NaN as in a dense product (Eigen's, Crocoddyl's) and a
     /// diverging solve fails where Crocoddyl's fails. Each entry sums in row order either way, as
     /// [`gemm_nn`] does.
+    /// `c = a b` with the shapes of [`gemm`](Self::gemm): the same sums as zeroing `c` and adding, without
+    /// the separate pass over `c`.
+    #[inline(always)]
+    pub(crate) fn gemm_into(&self, m: usize, a: &[f64], b: &[f64], c: &mut [f64], a_finite: bool) {
+        let (k, n) = (self.k, self.n);
+        if m == 0 || k == 0 || n == 0 || !a_finite {
+            c[..m * n].fill(0.0);
+            self.gemm::<true>(m, a, b, c, a_finite);
+            return;
+        }
+        match m {
+            4 => self.gemm_fixed_from::<4, true, false>(a, c),
+            12 => self.gemm_fixed_from::<12, true, false>(a, c),
+            _ => {
+                c[..m * n].fill(0.0);
+                self.gemm::<true>(m, a, b, c, a_finite);
+            }
+        }
+    }
+
     #[inline(always)]
     pub(crate) fn gemm<const ADD: bool>(
         &self,
@@ -230,9 +250,21 @@ impl SparseCols {
 
     #[inline(always)]
     fn gemm_fixed<const M: usize, const ADD: bool>(&self, a: &[f64], c: &mut [f64]) {
+        self.gemm_fixed_from::<M, ADD, true>(a, c);
+    }
+
+    /// The fixed-size product, accumulating into `c` (`LOAD`) or into zeros (`c` overwritten).
+    #[inline(always)]
+    fn gemm_fixed_from<const M: usize, const ADD: bool, const LOAD: bool>(
+        &self,
+        a: &[f64],
+        c: &mut [f64],
+    ) {
         for (j, cj) in c.chunks_exact_mut(M).take(self.n).enumerate() {
             let mut acc = [0.0; M];
-            acc.copy_from_slice(cj);
+            if LOAD {
+                acc.copy_from_slice(cj);
+            }
             let (lo, hi) = (self.ptr[j], self.ptr[j + 1]);
             for (&l, &s) in self.idx[lo..hi].iter().zip(&self.val[lo..hi]) {
                 axpy_fixed::<M, ADD>(&mut acc, &a[l * M..], s);

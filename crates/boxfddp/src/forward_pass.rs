@@ -28,7 +28,7 @@ pub(crate) fn forward_pass(
         // `#[target_feature(enable = "avx2")]` function; the function itself is safe code.
         return unsafe { forward_pass_avx2(problem, variant, ws, alpha, is_feasible) };
     }
-    forward_pass_impl(problem, variant, ws, alpha, is_feasible)
+    forward_pass_sized(problem, variant, ws, alpha, is_feasible)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -40,18 +40,38 @@ fn forward_pass_avx2(
     alpha: f64,
     is_feasible: bool,
 ) -> Result<f64, ForwardFailure> {
-    forward_pass_impl(problem, variant, ws, alpha, is_feasible)
+    forward_pass_sized(problem, variant, ws, alpha, is_feasible)
 }
 
+/// The trial compiled for the bundled models' sizes (as the backward pass: cart-pole 4 x 1,
+/// quadrotor 12 x 4) and for any other size read at run time; the same operations either way.
 #[inline(always)]
-fn forward_pass_impl(
+fn forward_pass_sized(
     problem: &Problem,
     variant: DdpVariant,
     ws: &mut Workspace,
     alpha: f64,
     is_feasible: bool,
 ) -> Result<f64, ForwardFailure> {
-    let (nx, nu, horizon) = (ws.nx, ws.nu, ws.horizon);
+    match crate::backward_pass::compiled_sizes(ws) {
+        (4, 1) => forward_pass_impl::<4, 1>(problem, variant, ws, alpha, is_feasible),
+        (12, 4) => forward_pass_impl::<12, 4>(problem, variant, ws, alpha, is_feasible),
+        _ => forward_pass_impl::<0, 0>(problem, variant, ws, alpha, is_feasible),
+    }
+}
+
+/// `NX`, `NU`: the sizes when known at compile time (0: read from the workspace).
+#[inline(always)]
+fn forward_pass_impl<const NX: usize, const NU: usize>(
+    problem: &Problem,
+    variant: DdpVariant,
+    ws: &mut Workspace,
+    alpha: f64,
+    is_feasible: bool,
+) -> Result<f64, ForwardFailure> {
+    let nx = if NX > 0 { NX } else { ws.nx };
+    let nu = if NX > 0 { NU } else { ws.nu };
+    let horizon = ws.horizon;
     let gapped = variant.is_feasibility_driven() && !is_feasible && alpha != 1.0;
     let clamp = variant.is_box();
     let mut cost = 0.0;

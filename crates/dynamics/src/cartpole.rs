@@ -127,7 +127,14 @@ impl Dynamics for Cartpole {
         let dthdd_dthd = -(2.0 * l * mp * c * s * thd) / d2;
         let dthdd_du = -c / d2;
 
-        fx.fill_with_identity();
+        // The identity by slice (nalgebra's `fill_with_identity` walks every entry through its
+        // strided iterator): the same matrix.
+        let n = fx.nrows();
+        let fxs = fx.as_mut_slice();
+        fxs.fill(0.0);
+        for i in 0..n.min(fxs.len() / n.max(1)) {
+            fxs[i + i * n] = 1.0;
+        }
         fx[(0, 2)] = dt;
         fx[(1, 3)] = dt;
         fx[(2, 1)] = dt * dxdd_dth;

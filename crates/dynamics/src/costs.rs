@@ -91,16 +91,18 @@ impl Cost for QuadraticRunningCost {
     fn value(&self, x: &DVector<f64>, u: &DVector<f64>) -> f64 {
         let mut sum = 0.0;
         if self.has_state_term {
+            // Slices, not nalgebra's strided iterators: the same sum, fewer instructions.
             for ((&xi, &g), &w) in x
+                .as_slice()
                 .iter()
-                .zip(self.state_goal.iter())
-                .zip(self.state_weights.iter())
+                .zip(self.state_goal.as_slice())
+                .zip(self.state_weights.as_slice())
             {
                 let e = xi - g;
                 sum += w * e * e;
             }
         }
-        for (&ui, &w) in u.iter().zip(self.control_weights.iter()) {
+        for (&ui, &w) in u.as_slice().iter().zip(self.control_weights.as_slice()) {
             sum += w * ui * ui;
         }
         self.dt * (self.factor() * sum)
