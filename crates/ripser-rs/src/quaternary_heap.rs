@@ -201,16 +201,7 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
         let last = self.data.pop().unwrap_or(top);
         self.len -= 1;
         if self.len > 0 {
-            // Move the hole down to a leaf along the largest children, then sift `last` up
-            // from there (it usually belongs near the bottom).
-            let mut i = 0;
-            while 4 * i + 1 < self.len {
-                self.touch_grandchildren(i);
-                let (m, c) = self.max_child(i);
-                self.set(i, m);
-                i = c;
-            }
-            self.sift_up(i, last);
+            self.replace_top(last);
         }
         Some(top)
     }
@@ -220,7 +211,8 @@ impl<E: Copy + Ord> QuaternaryHeap<E> {
     #[inline]
     pub(crate) fn replace_top(&mut self, e: E) {
         debug_assert!(self.len > 0);
-        // As in `pop`: the hole to a leaf along the largest children, then `e` up from there.
+        // Move the hole down to a leaf along the largest children, then sift `e` up from there
+        // (it usually belongs near the bottom).
         let mut i = 0;
         while 4 * i + 1 < self.len {
             self.touch_grandchildren(i);
