@@ -129,10 +129,10 @@ impl Dynamics for Cartpole {
 
         // The identity by slice (nalgebra's `fill_with_identity` walks every entry through its
         // strided iterator): the same matrix.
-        let n = fx.nrows();
+        let (n, m) = (fx.nrows(), fx.ncols());
         let fxs = fx.as_mut_slice();
         fxs.fill(0.0);
-        for i in 0..n.min(fxs.len() / n.max(1)) {
+        for i in 0..n.min(m) {
             fxs[i + i * n] = 1.0;
         }
         fx[(0, 2)] = dt;

@@ -396,7 +396,6 @@ mod tests {
     #[test]
     fn parallel_build_equals_sequential() {
         let cx = matrix(40, &[3, 1, 4, 1, 5, 9, 2, 6, 5, 3, 5, 8, 9, 7]);
-        let binom = BinomialTable::new(40, 4, 2).unwrap();
         let counts = NeighborLists::row_lengths(&cx, 5.0, 1).unwrap();
         let seq = NeighborLists::build(&cx, 5.0, &counts, 1).unwrap();
         let pool = rayon::ThreadPoolBuilder::new()
@@ -409,6 +408,14 @@ mod tests {
         });
         assert_eq!(seq.starts, par.starts);
         assert!(seq.items.iter().zip(&par.items).all(|(x, y)| x == y));
-        let _ = binom;
+        // Every row sorted by (length, decreasing vertex).
+        for v in 0..40 {
+            let row = seq.row(v);
+            assert!(
+                row.windows(2)
+                    .all(|w| (w[0].0, std::cmp::Reverse(w[0].1))
+                        < (w[1].0, std::cmp::Reverse(w[1].1)))
+            );
+        }
     }
 }
