@@ -5,6 +5,11 @@
 //! here when missing), then solves test problems from fresh start states from each method's guess with
 //! BoxFDDP (at most 1000 iterations). Writes `results/warmstart/summary.json` and the plots.
 //!
+//! Beyond the paper's methods: `moe-gated-P` (the gate's top two experts when it hesitates, `P` chosen on 200
+//! validation starts), `moe-fallback`, and `moe-routed-M`, whose outcome gate
+//! ([`memory_of_motion::OutcomeGate`]) is fitted on `--router-starts` starts (default 1000, every predictor
+//! solved from each) and saved in the model; `M` is chosen on the same validation starts.
+//!
 //! `--system cartpole` runs the same benchmark on the paper's cart-pole: the random-start set of
 //! `cargo xtask cartpole` (`results/cartpole/random_start.momd`, generated here when missing), labelled by the
 //! same clustering (SO(2) form, velocities x 1/5), tests from the same start box; a success there is the dataset's
@@ -26,8 +31,9 @@ use crate::Flags;
 use memory_of_motion::families::{CartpoleFamily, Formulation, QuadrotorMazeFamily};
 use memory_of_motion::{
     Dataset, Evaluation, EvaluationOptions, Family, GenerationParams, Method, NoProgress,
-    ProblemFamily, RunRecord, WarmStartModel, WarmStartParams, cluster, dataset_file,
-    gate_threshold_sweep, generate, mean_sd, read_labels, test_starts,
+    OutcomeGate, OutcomeGateParams, ProblemFamily, RunRecord, WarmStartModel, WarmStartParams,
+    cluster, dataset_file, gate_threshold_sweep, generate, mean_sd, read_labels,
+    routed_threshold_sweep, test_starts,
 };
 use plotters::prelude::*;
 use serde_json::json;
@@ -37,6 +43,12 @@ const VALIDATION_STARTS: usize = 200;
 /// Thresholds tried (percent; 1 never hesitates between two experts as probabilities sum to 1: the top one
 /// of two is at least 50 %).
 const GATE_THRESHOLDS: [u32; 10] = [1, 60, 70, 80, 85, 90, 95, 98, 99, 100];
+/// Starts the outcome gate of `moe-routed-P` is fitted on (every predictor solved from each; their own
+/// seed, apart from the validation and test starts').
+const ROUTER_STARTS: usize = 1000;
+/// Margins tried for `moe-routed-M` (percentage points of estimated success within which the outcome gate
+/// hesitates; 0: only exact ties, 100: every predictor in turn).
+const ROUTER_MARGINS: [u32; 9] = [0, 5, 10, 20, 30, 40, 50, 75, 100];
 /// The gated mixture may cost at most this factor of the top expert's iterations.
 const GATE_TIME_FACTOR: f64 = 1.3;
 
@@ -53,6 +65,7 @@ struct Options {
     formulation: Formulation,
     tests: usize,
     train_starts: usize,
+    router_starts: usize,
     seed: u64,
     threads: usize,
     dataset: PathBuf,
@@ -67,6 +80,7 @@ impl Options {
             "formulation",
             "tests",
             "train-starts",
+            "router-starts",
             "seed",
             "threads",
             "dataset",
@@ -116,14 +130,17 @@ impl Options {
                     2000
                 },
             )?,
+            router_starts: flags.usize_or("router-starts", ROUTER_STARTS)?,
             seed: flags.u64_or("seed", 0)?,
             threads: flags.threads()?,
             dataset: flags.path("dataset")?.unwrap_or(dataset),
             labels: flags.path("labels")?,
             out: flags.out_dir(out)?,
         };
-        if o.tests == 0 || o.threads == 0 || o.train_starts < 2 {
-            bail!("--tests and --threads must be at least 1, --train-starts at least 2");
+        if o.tests == 0 || o.threads == 0 || o.train_starts < 2 || o.router_starts < 2 {
+            bail!(
+                "--tests and --threads must be at least 1, --train-starts and --router-starts at least 2"
+            );
         }
         Ok(o)
     }
@@ -276,15 +293,11 @@ pub fn run(flags: &Flags) -> Result<()> {
         &mut TrainLog,
     )?;
     let training_seconds = t.elapsed().as_secs_f64();
-    model.save(&o.out.join("model.mom"))?;
     let (moe_params, mlp_params) = model.parameter_counts();
     eprintln!(
         "trained in {training_seconds:.1} s (mixture {moe_params} parameters, MLP {mlp_params})"
     );
-
-    // The gated mixture's threshold, chosen on validation starts of their own seed (not the tests').
     let test_family = o.test_family();
-    let validation = test_starts(&*test_family, VALIDATION_STARTS, o.seed.wrapping_add(1));
     let base = EvaluationOptions {
         threads: o.threads,
         solver: family
@@ -292,6 +305,45 @@ pub fn run(flags: &Flags) -> Result<()> {
             .unwrap_or_else(|| EvaluationOptions::default().solver),
         ..EvaluationOptions::default()
     };
+
+    // The outcome gate of `moe-routed-P`: every predictor solved from starts of its own seed.
+    let n_predictors = model.moe.n_clusters() + 3;
+    eprintln!(
+        "fitting the outcome gate: {} starts x {n_predictors} predictors...",
+        o.router_starts
+    );
+    let t = Instant::now();
+    let router_starts = test_starts(&*test_family, o.router_starts, o.seed.wrapping_add(2));
+    let bar = crate::quadrotor::Bar(indicatif::ProgressBar::new(o.router_starts as u64));
+    let gate = OutcomeGate::fit(
+        &*family,
+        &model,
+        &router_starts,
+        &base,
+        &OutcomeGateParams {
+            seed: o.seed,
+            ..OutcomeGateParams::default()
+        },
+        &bar,
+    )?;
+    bar.0.finish_and_clear();
+    let outcome_gate_seconds = t.elapsed().as_secs_f64();
+    let outcomes = gate.training_outcomes();
+    eprintln!(
+        "outcome gate in {outcome_gate_seconds:.1} s, k = {}; success on its starts: {}",
+        gate.k(),
+        outcomes
+            .iter()
+            .map(|p| format!("{} {:.1} %", p.predictor, 100.0 * p.success_rate))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let outcome_gate_k = gate.k();
+    let model = model.with_outcome_gate(gate)?;
+    model.save(&o.out.join("model.mom"))?;
+
+    // The gated mixture's threshold, chosen on validation starts of their own seed (not the tests').
+    let validation = test_starts(&*test_family, VALIDATION_STARTS, o.seed.wrapping_add(1));
     let (threshold, sweep) = gate_threshold_sweep(
         &*family,
         &model,
@@ -313,10 +365,32 @@ pub fn run(flags: &Flags) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    let (routed_margin, routed_sweep, moe_validation_iterations) = routed_threshold_sweep(
+        &*family,
+        &model,
+        &validation,
+        &ROUTER_MARGINS,
+        GATE_TIME_FACTOR,
+        &base,
+    )?;
+    eprintln!(
+        "outcome-gate margin {routed_margin} points (validation, moe {moe_validation_iterations:.1} iterations per start: {})",
+        routed_sweep
+            .iter()
+            .map(|s| format!(
+                "{}: {:.1} % in {:.2}x",
+                s.margin,
+                100.0 * s.success_rate,
+                s.iterations_mean / moe_validation_iterations.max(1e-12)
+            ))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     let starts = test_starts(&*test_family, o.tests, o.seed);
     let mut methods_run = Method::BENCHMARK.to_vec();
     methods_run.push(Method::MoeGated(threshold));
     methods_run.push(Method::MoeFallback);
+    methods_run.push(Method::MoeRouted(routed_margin));
     let opts = EvaluationOptions {
         methods: methods_run,
         ..base
@@ -392,7 +466,7 @@ pub fn run(flags: &Flags) -> Result<()> {
     for (m, s) in eval.methods.iter().zip(&eval.summaries) {
         methods.insert(m.to_string(), serde_json::to_value(s)?);
         eprintln!(
-            "  {:>15}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1} (median {}), {} at the limit, {:.2} solves and {:.1} iterations per start, {:.4} s (prediction {:.4} s); within {}",
+            "  {:>15}: success {:5.1}% (strict {:5.1}%), iterations {:.1} +- {:.1} (median {}), {} at the limit, {:.2} solves, {:.1} iterations and {:.3} ms per start, {:.4} s per success (prediction {:.4} s); within {}",
             m.to_string(),
             100.0 * s.success_rate,
             100.0 * s.strict_success_rate,
@@ -402,6 +476,7 @@ pub fn run(flags: &Flags) -> Result<()> {
             s.at_iteration_limit,
             s.solves_mean,
             s.total_iterations_mean,
+            1e3 * s.seconds_per_start_mean,
             s.seconds_mean,
             s.prediction_seconds_mean,
             s.success_within_time
@@ -521,6 +596,17 @@ pub fn run(flags: &Flags) -> Result<()> {
             "validation_starts": VALIDATION_STARTS,
             "validation_seed": o.seed.wrapping_add(1),
             "sweep": sweep,
+        },
+        "outcome_gate": {
+            "starts": o.router_starts,
+            "seed": o.seed.wrapping_add(2),
+            "k": outcome_gate_k,
+            "seconds": outcome_gate_seconds,
+            "training_outcomes": outcomes,
+            "chosen_margin_points": routed_margin,
+            "rule": format!("highest validation success with mean iterations <= {GATE_TIME_FACTOR} x the gate's top expert's alone (moe), the narrowest margin among equals"),
+            "moe_validation_iterations_mean": moe_validation_iterations,
+            "sweep": routed_sweep,
         },
         "best_mode_rule": format!("final cost <= {} x the lowest final cost of any method from that start", opts.best_mode_tolerance),
         "failures": failures_shared,

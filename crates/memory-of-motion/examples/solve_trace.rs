@@ -47,7 +47,14 @@ fn main() -> Result<()> {
         v => bail!("unknown variant {v} (box-fddp, fddp, box-ddp)"),
     };
     let model = WarmStartModel::load(std::path::Path::new(model), Some("quadrotor-maze"))?;
-    let problem = QuadrotorMazeFamily::default().problem(&x0)?;
+    let mut family = QuadrotorMazeFamily::default();
+    if let Some(w) = std::env::var("COLLISION_WEIGHT")
+        .ok()
+        .and_then(|w| w.parse().ok())
+    {
+        family.task.collision_weight = w;
+    }
+    let problem = family.problem(&x0)?;
     let (xs, us) = model.predict(method, &x0)?;
     println!("guess cost {:.4}", problem.cost(&xs, &us)?);
     let guess = InitialGuess::from_states_controls(&problem, xs, us, false)?;

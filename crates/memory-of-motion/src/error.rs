@@ -165,6 +165,14 @@ pub enum MomError {
         /// The method.
         method: Method,
     },
+    /// A method that needs an outcome gate asked of a model without one.
+    #[error(
+        "method `{method}` needs a model with an outcome gate (fit one with `OutcomeGate::fit` and attach it with `WarmStartModel::with_outcome_gate`)"
+    )]
+    NoOutcomeGate {
+        /// The method.
+        method: Method,
+    },
     /// A method produced no guess (a mixture without experts).
     #[error("method `{method}` produced no guess")]
     NoGuess {

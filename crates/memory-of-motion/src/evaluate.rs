@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::{Guess, Method, MomError, ProblemFamily, Progress, WarmStartModel};
+use crate::{Guess, Method, MomError, Predictor, ProblemFamily, Progress, WarmStartModel};
 
 /// Settings of [`evaluate`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -215,6 +215,9 @@ pub struct MethodSummary {
     pub solves_mean: f64,
     /// Mean iterations of all solves per start (all starts): the deterministic cost of the method.
     pub total_iterations_mean: f64,
+    /// Mean wall-clock seconds per start (all starts, every solve made, prediction included): the measured
+    /// cost of the method.
+    pub seconds_per_start_mean: f64,
     /// Fraction of starts where the method reached the best known mode.
     pub best_mode_rate: f64,
     /// Success within each budget.
@@ -299,16 +302,11 @@ pub fn method_guesses(
                 .map(|g| (g.xs, g.us))
                 .collect()
         }
-        Method::MoeFallback => {
-            let mut guesses: Vec<Guess> = model
-                .predict_ranked(x0, model.moe.n_clusters())?
-                .into_iter()
-                .map(|g| (g.xs, g.us))
-                .collect();
-            guesses.push(model.predict(Method::Mlp, x0)?);
-            guesses.push(model.predict(Method::Knn, x0)?);
-            guesses
-        }
+        Method::MoeRouted(_) | Method::MoeFallback => sequential_order(model, method, x0)?
+            .unwrap_or_default()
+            .into_iter()
+            .map(|p| model.predictor_guess(p, x0))
+            .collect::<Result<_, _>>()?,
         Method::MoeCostRanked => {
             let mut best: Option<(f64, Guess)> = None;
             for g in model.predict_ranked(x0, model.moe.n_clusters())? {
@@ -320,6 +318,33 @@ pub fn method_guesses(
             best.map(|(_, g)| g).into_iter().collect()
         }
         direct => vec![model.predict(direct, x0)?],
+    })
+}
+
+/// The predictors a method that solves in turn until a success tries, in order (`None` for the other
+/// methods): the fallback's experts by gate probability, the MLP, the KNN; the routed method's
+/// ([`Method::MoeRouted`]).
+fn sequential_order(
+    model: &WarmStartModel,
+    method: Method,
+    x0: &[f64],
+) -> Result<Option<Vec<Predictor>>, MomError> {
+    Ok(match method {
+        Method::MoeRouted(m) => Some(crate::outcome_gate::routed_predictors(model, m, x0)?),
+        Method::MoeFallback => {
+            let p = model.moe.gate().predict_proba(x0)?;
+            let mut order: Vec<usize> = (0..p.len()).collect();
+            // As `MixtureOfExperts::predict_ranked`: ties to the lower class.
+            order.sort_by(|&a, &b| p[b].total_cmp(&p[a]).then(a.cmp(&b)));
+            Some(
+                order
+                    .into_iter()
+                    .map(Predictor::Expert)
+                    .chain([Predictor::Mlp, Predictor::Knn])
+                    .collect(),
+            )
+        }
+        _ => None,
     })
 }
 
@@ -339,7 +364,7 @@ impl Observer for Timed {
     }
 }
 
-fn solve_from(
+pub(crate) fn solve_from(
     solver: &mut DdpSolver,
     family: &dyn ProblemFamily,
     problem: &Problem,
@@ -388,18 +413,33 @@ pub fn run_method(
     record_trace: bool,
 ) -> Result<(RunRecord, Solution), MomError> {
     let t = Instant::now();
-    let guesses = method_guesses(model, method, problem, x0)?;
-    let prediction = t.elapsed().as_secs_f64();
+    // The methods that solve in turn predict each guess only when it is needed.
+    let mut pending: Box<dyn Iterator<Item = Result<Guess, MomError>>> =
+        match sequential_order(model, method, x0)? {
+            Some(order) => Box::new(order.into_iter().map(move |p| model.predictor_guess(p, x0))),
+            None => Box::new(
+                method_guesses(model, method, problem, x0)?
+                    .into_iter()
+                    .map(Ok),
+            ),
+        };
+    let sequential = matches!(method, Method::MoeFallback | Method::MoeRouted(_));
+    let mut prediction = t.elapsed().as_secs_f64();
     let mut best: Option<(RunRecord, Solution)> = None;
-    let mut total = prediction;
+    let mut total = 0.0;
     let (mut solves, mut iterations) = (0, 0);
-    for g in guesses {
+    loop {
+        let tp = Instant::now();
+        let Some(g) = pending.next().transpose()? else {
+            break;
+        };
+        prediction += tp.elapsed().as_secs_f64();
         let (r, s) = solve_from(solver, family, problem, g, record_trace)?;
         total += r.seconds;
         solves += 1;
         iterations += r.iterations;
-        let done = method == Method::MoeFallback && r.success;
-        // Fallback keeps the first success; the others the lowest cost.
+        let done = sequential && r.success;
+        // Fallback and routed keep the first success; the others the lowest cost.
         if done || best.as_ref().is_none_or(|(b, _)| r.cost < b.cost) {
             best = Some((r, s));
         }
@@ -407,6 +447,7 @@ pub fn run_method(
             break;
         }
     }
+    total += prediction;
     let (mut best, solution) = best.ok_or(MomError::NoGuess { method })?;
     best.seconds = total;
     best.prediction_seconds = prediction;
@@ -416,7 +457,7 @@ pub fn run_method(
 }
 
 /// The local pool and the BoxFDDP parameters of an evaluation.
-fn pool_and_solver(
+pub(crate) fn pool_and_solver(
     opts: &ValidEvaluationOptions,
 ) -> Result<(rayon::ThreadPool, boxfddp::ValidParams), MomError> {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -554,6 +595,142 @@ pub fn gate_threshold_sweep(
     Ok((best, scores))
 }
 
+/// How one margin of [`Method::MoeRouted`] does on validation starts ([`routed_threshold_sweep`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MarginScore {
+    /// The margin `M` (percentage points of estimated success).
+    pub margin: u32,
+    /// Fraction of validation starts solved (the family's success rule).
+    pub success_rate: f64,
+    /// Fraction where the outcome gate hesitated (another predictor within the margin of the first).
+    pub hesitation_rate: f64,
+    /// Mean solves per start.
+    pub solves_mean: f64,
+    /// Mean solver iterations per start (every solve made counted): the deterministic cost measure the
+    /// choice uses.
+    pub iterations_mean: f64,
+    /// Mean seconds per start (every solve made counted; measured, so not reproducible exactly).
+    pub seconds_mean: f64,
+}
+
+/// The margin of [`Method::MoeRouted`] chosen on validation starts: per start the outcome gate's predictors
+/// are solved from in its order until one meets the success rule (at most as far as the widest margin of
+/// `margins` reaches), and every margin is scored from those solves (exactly what the method would do with
+/// it). The chosen margin is the one of highest success rate among those whose mean iterations per start are
+/// at most `time_factor` times those of [`Method::Moe`] (the gate's top expert, also solved once per start),
+/// the narrowest among equals (fewest solves); the narrowest when none fits. Returns it, every margin's
+/// score, and the mean iterations of [`Method::Moe`] on these starts.
+///
+/// # Errors
+/// [`MomError::NoOutcomeGate`] for a model without one; [`MomError::InvalidParam`] for margins outside
+/// `0..=100` or none, a `time_factor` below 1; as [`evaluate`].
+pub fn routed_threshold_sweep(
+    family: &dyn ProblemFamily,
+    model: &WarmStartModel,
+    starts: &[Vec<f64>],
+    margins: &[u32],
+    time_factor: f64,
+    opts: &EvaluationOptions,
+) -> Result<(u32, Vec<MarginScore>, f64), MomError> {
+    let valid = opts.check()?;
+    let gate = model.outcome_gate.as_ref().ok_or(MomError::NoOutcomeGate {
+        method: Method::MoeRouted(0),
+    })?;
+    if !(time_factor.is_finite() && time_factor >= 1.0) {
+        return Err(MomError::InvalidParam {
+            name: "time_factor",
+            reason: "must be finite and >= 1".into(),
+        });
+    }
+    let Some(&widest) = margins.iter().max() else {
+        return Err(MomError::InvalidParam {
+            name: "margins",
+            reason: "at least one is needed".into(),
+        });
+    };
+    if widest > 100 {
+        return Err(MomError::InvalidParam {
+            name: "margins",
+            reason: "each must be in 0..=100".into(),
+        });
+    }
+    let (pool, sp) = pool_and_solver(&valid)?;
+    // Per start: the estimated success of each predictor in the gate's order, the runs made in that order
+    // (until a success, within the widest margin), and the top expert's iterations.
+    type Trial = (Vec<f64>, Vec<RunRecord>, usize);
+    let trials: Vec<Result<Trial, MomError>> = pool.install(|| {
+        starts
+            .par_iter()
+            .map_init(
+                || DdpSolver::new(sp.clone()),
+                |solver, x0| {
+                    let problem = family.problem(x0)?;
+                    let ranked = gate.rank(x0)?;
+                    let estimates: Vec<f64> = ranked.iter().map(|r| r.success).collect();
+                    let mut runs = Vec::new();
+                    for r in &ranked[..crate::outcome_gate::within_margin(&estimates, widest)] {
+                        let guess = model.predictor_guess(r.predictor, x0)?;
+                        let (run, _) = solve_from(solver, family, &problem, guess, false)?;
+                        let ok = run.success;
+                        runs.push(run);
+                        if ok {
+                            break;
+                        }
+                    }
+                    let moe = model.predict(Method::Moe, x0)?;
+                    let reference = solve_from(solver, family, &problem, moe, false)?.0;
+                    Ok((estimates, runs, reference.iterations))
+                },
+            )
+            .collect()
+    });
+    let trials: Vec<Trial> = trials.into_iter().collect::<Result<_, _>>()?;
+    let n = trials.len().max(1) as f64;
+    let scores: Vec<MarginScore> = margins
+        .iter()
+        .map(|&m| {
+            let (mut ok, mut hes, mut solves, mut its, mut secs) =
+                (0usize, 0usize, 0usize, 0usize, 0.0);
+            for (estimates, runs, _) in &trials {
+                let allowed = crate::outcome_gate::within_margin(estimates, m);
+                hes += usize::from(allowed > 1);
+                for r in runs.iter().take(allowed) {
+                    solves += 1;
+                    its += r.iterations;
+                    secs += r.seconds;
+                    if r.success {
+                        ok += 1;
+                        break;
+                    }
+                }
+            }
+            MarginScore {
+                margin: m,
+                success_rate: ok as f64 / n,
+                hesitation_rate: hes as f64 / n,
+                solves_mean: solves as f64 / n,
+                iterations_mean: its as f64 / n,
+                seconds_mean: secs / n,
+            }
+        })
+        .collect();
+    let reference = trials.iter().map(|t| t.2).sum::<usize>() as f64 / n;
+    let chosen = scores
+        .iter()
+        .filter(|s| s.iterations_mean <= time_factor * reference)
+        .fold(None::<&MarginScore>, |b, s| match b {
+            Some(b)
+                if b.success_rate > s.success_rate
+                    || (b.success_rate == s.success_rate && b.margin <= s.margin) =>
+            {
+                Some(b)
+            }
+            _ => Some(s),
+        })
+        .map_or_else(|| margins.iter().copied().min().unwrap_or(0), |s| s.margin);
+    Ok((chosen, scores, reference))
+}
+
 /// Mean and (population) standard deviation; NaN for no values.
 pub fn mean_sd(v: &[f64]) -> (f64, f64) {
     if v.is_empty() {
@@ -600,6 +777,7 @@ pub fn summarise(
         initial_cost_median: median(&init),
         solves_mean: runs.iter().map(|r| r.solves as f64).sum::<f64>() / n,
         total_iterations_mean: runs.iter().map(|r| r.total_iterations as f64).sum::<f64>() / n,
+        seconds_per_start_mean: runs.iter().map(|r| r.seconds).sum::<f64>() / n,
         best_mode_rate: runs
             .iter()
             .zip(best_known)

@@ -62,6 +62,7 @@ pub mod families;
 mod family;
 mod generate;
 pub mod joint_rrt;
+mod outcome_gate;
 pub mod reaching;
 mod registry;
 pub mod rrt_connect;
@@ -76,13 +77,17 @@ pub use cluster::{
 pub use dataset::{Dataset, npy_bytes};
 pub use error::MomError;
 pub use evaluate::{
-    BudgetRate, Evaluation, EvaluationOptions, MethodSummary, RunRecord, StartRecord,
+    BudgetRate, Evaluation, EvaluationOptions, MarginScore, MethodSummary, RunRecord, StartRecord,
     ThresholdScore, TimeBudgetRate, ValidEvaluationOptions, evaluate, gate_threshold_sweep,
-    mean_sd, median, method_guesses, run_method, summarise, summarise_records, test_starts,
+    mean_sd, median, method_guesses, routed_threshold_sweep, run_method, summarise,
+    summarise_records, test_starts,
 };
 pub use family::{Family, Features, ProblemFamily};
 pub use generate::{
     GenerationParams, MAX_THREADS, NoProgress, Progress, ValidGenerationParams, generate,
+};
+pub use outcome_gate::{
+    OutcomeGate, OutcomeGateParams, Predictor, PredictorOutcome, ROUTED_MAX_TRIES, RankedPredictor,
 };
 pub use registry::{FamilyBuilder, FamilyEntry, Registry};
 pub use shard::{

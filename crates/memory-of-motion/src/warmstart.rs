@@ -11,7 +11,7 @@ use ocp_core::Problem;
 use ocp_core::nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use crate::{Dataset, MomError, ProblemFamily};
+use crate::{Dataset, MomError, OutcomeGate, Predictor, ProblemFamily};
 
 /// A state expert and a control expert side by side (outputs: states, then controls).
 pub type TrajectoryRegressor = ConcatRegressor<MlpRegressor, MlpRegressor>;
@@ -23,7 +23,7 @@ pub type Guess = (Vec<DVector<f64>>, Vec<DVector<f64>>);
 /// choice.
 ///
 /// Names: `cold`, `mlp`, `knn`, `moe`, `moe-cost-ranked`, `moe-best-of-K` (`K >= 1`), `moe-gated-P`
-/// (`1 <= P <= 100`), `moe-fallback`.
+/// (`1 <= P <= 100`), `moe-fallback`, `moe-routed-M` (`0 <= M <= 100`).
 ///
 /// ```
 /// use memory_of_motion::Method;
@@ -33,6 +33,8 @@ pub type Guess = (Vec<DVector<f64>>, Vec<DVector<f64>>);
 /// assert!("moe-best-of-0".parse::<Method>().is_err());
 /// assert_eq!("moe-gated-80".parse::<Method>()?, Method::MoeGated(80));
 /// assert!("moe-gated-101".parse::<Method>().is_err());
+/// assert_eq!("moe-routed-20".parse::<Method>()?, Method::MoeRouted(20));
+/// assert!("moe-routed-101".parse::<Method>().is_err());
 /// # Ok::<(), memory_of_motion::MomError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -59,6 +61,15 @@ pub enum Method {
     /// The gate's experts in order of probability, then the MLP's and the KNN's guesses, each solved from in
     /// turn until a solution meets the family's success rule (a check a deployment can make online).
     MoeFallback,
+    /// The outcome gate's ([`crate::OutcomeGate`]) first predictor (a class expert, the MLP, the KNN or the
+    /// cold start: the one whose guess is estimated most likely to succeed from `x0`) when it is clearly
+    /// ahead; when the gate hesitates (other predictors' estimated success within `M` percentage points of
+    /// the first's), those as well, in the gate's order and at most [`crate::ROUTED_MAX_TRIES`] in all,
+    /// each solved from only if the solves before it failed the family's success rule (in parallel in a
+    /// deployment with cores to spare). Needs a model
+    /// with an outcome gate ([`WarmStartModel::with_outcome_gate`]); `M` is chosen on validation starts
+    /// ([`crate::routed_threshold_sweep`]).
+    MoeRouted(u32),
 }
 
 impl Method {
@@ -92,6 +103,7 @@ impl std::fmt::Display for Method {
             Self::MoeBestOf(k) => write!(f, "moe-best-of-{k}"),
             Self::MoeGated(p) => write!(f, "moe-gated-{p}"),
             Self::MoeFallback => f.write_str("moe-fallback"),
+            Self::MoeRouted(p) => write!(f, "moe-routed-{p}"),
         }
     }
 }
@@ -110,15 +122,21 @@ impl std::str::FromStr for Method {
             "moe" => Self::Moe,
             "moe-cost-ranked" => Self::MoeCostRanked,
             "moe-fallback" => Self::MoeFallback,
-            _ if name.starts_with("moe-gated-") => {
+            _ if name.starts_with("moe-gated-") || name.starts_with("moe-routed-") => {
+                let (prefix, make): (&str, fn(u32) -> Self) = if name.starts_with("moe-gated-") {
+                    ("moe-gated-", Self::MoeGated)
+                } else {
+                    ("moe-routed-", Self::MoeRouted)
+                };
                 let p: u32 = name
-                    .strip_prefix("moe-gated-")
+                    .strip_prefix(prefix)
                     .and_then(|p| p.parse().ok())
                     .ok_or_else(unknown)?;
-                if !(1..=100).contains(&p) {
+                let lowest = u32::from(prefix == "moe-gated-");
+                if !(lowest..=100).contains(&p) {
                     return Err(unknown());
                 }
-                Self::MoeGated(p)
+                make(p)
             }
             _ => {
                 let k: usize = name
@@ -248,6 +266,48 @@ pub struct WarmStartModel {
     pub mlp: TrajectoryRegressor,
     /// KNN baseline.
     pub knn: KnnRegressor,
+    /// The outcome gate over all of them, when one was fitted ([`WarmStartModel::with_outcome_gate`]).
+    pub outcome_gate: Option<OutcomeGate>,
+}
+
+/// The model's layout before the outcome gate (files written before it are still read).
+#[derive(Serialize, Deserialize)]
+struct WarmStartModelV1 {
+    family: String,
+    nx: usize,
+    nu: usize,
+    horizon: usize,
+    cold_control: Vec<f64>,
+    moe: MixtureOfExperts<TrajectoryRegressor>,
+    mlp: TrajectoryRegressor,
+    knn: KnnRegressor,
+}
+
+impl StoredModel for WarmStartModelV1 {
+    fn kind() -> String {
+        WarmStartModel::kind()
+    }
+
+    /// Checked after conversion, as a [`WarmStartModel`].
+    fn validate(&self) -> Result<(), MoeError> {
+        Ok(())
+    }
+}
+
+impl From<WarmStartModelV1> for WarmStartModel {
+    fn from(m: WarmStartModelV1) -> Self {
+        Self {
+            family: m.family,
+            nx: m.nx,
+            nu: m.nu,
+            horizon: m.horizon,
+            cold_control: m.cold_control,
+            moe: m.moe,
+            mlp: m.mlp,
+            knn: m.knn,
+            outcome_gate: None,
+        }
+    }
 }
 
 impl StoredModel for WarmStartModel {
@@ -299,6 +359,9 @@ impl StoredModel for WarmStartModel {
                 expected: self.nu,
                 got: self.cold_control.len(),
             });
+        }
+        if let Some(g) = &self.outcome_gate {
+            g.validate(self.nx, self.moe.n_clusters())?;
         }
         Ok(())
     }
@@ -435,7 +498,39 @@ impl WarmStartModel {
             moe,
             mlp,
             knn,
+            outcome_gate: None,
         })
+    }
+
+    /// The model with `gate` as its outcome gate (fitted on this model by [`OutcomeGate::fit`]), which
+    /// [`Method::MoeRouted`] needs; saved with the model.
+    ///
+    /// # Errors
+    /// [`MomError::Model`] for a gate of another model (other experts or start dimension).
+    pub fn with_outcome_gate(mut self, gate: OutcomeGate) -> Result<Self, MomError> {
+        gate.validate(self.nx, self.moe.n_clusters())?;
+        self.outcome_gate = Some(gate);
+        Ok(self)
+    }
+
+    /// The guess of one predictor from `x0` (an expert by class, the MLP, the KNN, the cold start).
+    ///
+    /// # Errors
+    /// As [`WarmStartModel::predict`]; [`MomError::Model`] for an expert the model does not have.
+    pub fn predictor_guess(&self, predictor: Predictor, x0: &[f64]) -> Result<Guess, MomError> {
+        match predictor {
+            Predictor::Expert(c) => {
+                self.check_x0(x0)?;
+                let expert = self.moe.experts().get(c).ok_or(MoeError::InvalidParam {
+                    name: "expert",
+                    reason: format!("class {c} of a mixture of {}", self.moe.n_clusters()),
+                })?;
+                Ok(self.unflatten(x0, &expert.predict(x0)?))
+            }
+            Predictor::Mlp => self.predict(Method::Mlp, x0),
+            Predictor::Knn => self.predict(Method::Knn, x0),
+            Predictor::Cold => self.predict(Method::Cold, x0),
+        }
     }
 
     fn check_x0(&self, x0: &[f64]) -> Result<(), MomError> {
@@ -483,7 +578,8 @@ impl WarmStartModel {
             Method::MoeCostRanked
             | Method::MoeBestOf(_)
             | Method::MoeGated(_)
-            | Method::MoeFallback => {
+            | Method::MoeFallback
+            | Method::MoeRouted(_) => {
                 return Err(MomError::NeedsProblem { method });
             }
         }?;
@@ -590,7 +686,24 @@ impl WarmStartModel {
     /// [`MomError::Model`] wrapping the model-file error; [`MomError::BadFile`] for a header whose system
     /// is not the payload's family.
     pub fn decode(path: &Path, bytes: &[u8], family: Option<&str>) -> Result<Self, MomError> {
-        let (header, model) = moe::model_file::decode_model::<Self>(path, bytes, family)?;
+        let (header, model) = match moe::model_file::decode_model::<Self>(path, bytes, family) {
+            Ok(decoded) => decoded,
+            // A file of the layout before the outcome gate: read as that, without one.
+            Err(e @ MoeError::Corrupt { .. }) => {
+                match moe::model_file::decode_model::<WarmStartModelV1>(path, bytes, family) {
+                    Ok((header, v1)) => {
+                        let model = Self::from(v1);
+                        <Self as StoredModel>::validate(&model).map_err(|e| MoeError::Corrupt {
+                            path: path.to_path_buf(),
+                            reason: format!("inconsistent model: {e}"),
+                        })?;
+                        (header, model)
+                    }
+                    Err(_) => return Err(e.into()),
+                }
+            }
+            Err(e) => return Err(e.into()),
+        };
         if header.system != model.family {
             return Err(MomError::BadFile {
                 path: path.to_path_buf(),

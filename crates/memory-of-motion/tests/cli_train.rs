@@ -83,6 +83,45 @@ fn train_then_warmstart_and_refusals() {
         assert_eq!(code, 0, "{method}: {err}");
     }
 
+    // The routed method needs an outcome gate: a clear error without one, a solve with one.
+    let routed = [
+        "warmstart",
+        "--model",
+        &s(&model),
+        "--x0",
+        "0.1,0.2,0,0",
+        "--method",
+        "moe-routed-20",
+        "--json",
+        "--solve",
+    ];
+    let (code, _, err) = mom(&routed);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("outcome gate"), "{err}");
+    let gated = dir.join("gated.mom");
+    let (code, _, err) = mom(&[
+        "train",
+        &s(&ds),
+        "--labels",
+        &s(&labels_path),
+        "--out",
+        &s(&gated),
+        "--outcome-gate-starts",
+        "6",
+        "--threads",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("outcome gate on 6 starts"), "{err}");
+    let mut routed = routed.map(str::to_owned);
+    routed[2] = s(&gated);
+    let routed: Vec<&str> = routed.iter().map(String::as_str).collect();
+    let (code, out, err) = mom(&routed);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["method"], "moe-routed-20");
+    assert!(v["solution"]["iterations"].as_u64().is_some(), "{v}");
+
     // Bad input: clear errors, exit code 2.
     let (code, _, err) = mom(&["warmstart", "--model", &s(&model), "--x0", "0,0,0"]);
     assert_eq!(code, 2);

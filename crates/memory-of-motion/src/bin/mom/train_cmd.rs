@@ -3,8 +3,9 @@
 use std::path::PathBuf;
 
 use memory_of_motion::{
-    MIN_EXPERT_VALIDATION_SAMPLES, MomError, Registry, WarmStartModel, WarmStartParams,
-    check_labels, cluster, dataset_file, read_labels, small_classes,
+    EvaluationOptions, MIN_EXPERT_VALIDATION_SAMPLES, MomError, OutcomeGate, OutcomeGateParams,
+    Registry, WarmStartModel, WarmStartParams, check_labels, cluster, dataset_file, read_labels,
+    small_classes, test_starts,
 };
 
 #[derive(clap::Args)]
@@ -22,9 +23,26 @@ pub struct TrainArgs {
     /// Seed of every random choice of the training.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Also fit an outcome gate (what `--method moe-routed-M` needs): this many starts drawn from the
+    /// family's start box (their own stream of `--seed`), each solved from every predictor's guess. 0: none.
+    #[arg(long, default_value_t = 0)]
+    outcome_gate_starts: usize,
+    /// Worker threads of the outcome gate's solves.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
 }
 
 struct Log(indicatif::ProgressBar);
+
+/// The outcome gate's solves, as a progress bar.
+struct Bar(indicatif::ProgressBar);
+
+impl memory_of_motion::Progress for Bar {
+    fn observe(&self, done: usize, total: usize) {
+        self.0.set_length(total as u64);
+        self.0.set_position(done as u64);
+    }
+}
 
 impl moe::TrainObserver for Log {
     fn observe(&mut self, info: &moe::EpochInfo<'_>) {
@@ -115,6 +133,46 @@ pub fn run_train(args: &TrainArgs) -> Result<(), MomError> {
         WarmStartModel::train(&ds, &*family, &params, &mut Log(bar.clone()))?
     };
     bar.finish_and_clear();
+    let model = if args.outcome_gate_starts > 0 {
+        let starts = test_starts(
+            &*family,
+            args.outcome_gate_starts,
+            args.seed.wrapping_add(2),
+        );
+        let opts = EvaluationOptions {
+            threads: args.threads,
+            solver: family
+                .solver_params()
+                .unwrap_or_else(|| EvaluationOptions::default().solver),
+            ..EvaluationOptions::default()
+        };
+        let bar = Bar(indicatif::ProgressBar::new(starts.len() as u64));
+        let gate = OutcomeGate::fit(
+            &*family,
+            &model,
+            &starts,
+            &opts,
+            &OutcomeGateParams {
+                seed: args.seed,
+                ..OutcomeGateParams::default()
+            },
+            &bar,
+        )?;
+        bar.0.finish_and_clear();
+        crate::note(format_args!(
+            "outcome gate on {} starts (k = {}): {}",
+            gate.n_starts(),
+            gate.k(),
+            gate.training_outcomes()
+                .iter()
+                .map(|o| format!("{} {:.1} %", o.predictor, 100.0 * o.success_rate))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        model.with_outcome_gate(gate)?
+    } else {
+        model
+    };
     model.save(&args.out)?;
     let (moe, mlp) = model.parameter_counts();
     crate::note(format_args!(
