@@ -3,6 +3,7 @@
 
 use ocp_core::Problem;
 
+use crate::SecondOrderTerms;
 use crate::workspace::{Workspace, inf_norm};
 use crate::{cholesky, dense};
 
@@ -17,6 +18,8 @@ pub(crate) struct BoxOptions {
     pub consistent: bool,
     /// Feedback only for controls away from their bounds (see `SolverParams::interior_feedback`).
     pub interior_feedback: Option<f64>,
+    /// The dynamics' second-order terms (see `SolverParams::second_order`).
+    pub second_order: SecondOrderTerms,
 }
 
 /// The backward pass failed: `Quu` (or the free block) not positive definite, or non-finite values.
@@ -143,6 +146,7 @@ fn backward_pass_impl<const NX: usize, const NU: usize>(
     let nx = if NX > 0 { NX } else { ws.nx };
     let nu = if NX > 0 { NU } else { ws.nu };
     let horizon = ws.horizon;
+    ws.so.used = false;
     // Terminal node.
     {
         let vxx = ws.vxx[horizon].as_mut_slice();
@@ -198,6 +202,10 @@ fn backward_pass_impl<const NX: usize, const NU: usize>(
             let qu = ws.qu[t].as_mut_slice();
             qu.copy_from_slice(d.lu.as_slice());
             dense::gemv_t(nx, fu, vx_next, qu);
+        }
+
+        if opts.second_order != SecondOrderTerms::Off {
+            add_second_order_terms(problem, ws, t, nx, nu, opts.second_order);
         }
 
         let boxed = match problem.running()[t].bounds.as_ref() {
@@ -262,6 +270,106 @@ fn backward_pass_impl<const NX: usize, const NU: usize>(
         }
     }
     Ok(())
+}
+
+/// Adds the Hessian of `lambda^T f(x, u)` at knot `t` (`lambda` = the next knot's `Vx`) to `Qxx` (kept
+/// transposed in `Vxx[t]`; symmetric), `Qxu^T` and `Quu`: the dynamics' own
+/// ([`ocp_core::Dynamics::contracted_hessian`]) or, when they have none, by central differences of their
+/// Jacobians.
+#[inline(never)]
+fn add_second_order_terms(
+    problem: &Problem,
+    ws: &mut Workspace,
+    t: usize,
+    nx: usize,
+    nu: usize,
+    which: SecondOrderTerms,
+) {
+    let n = nx + nu;
+    let dynamics = problem.running()[t].dynamics.as_ref();
+    ws.so.lambda.copy_from_slice(ws.vx[t + 1].as_slice());
+    if !dynamics.contracted_hessian(&ws.xs[t], &ws.us[t], &ws.so.lambda, &mut ws.so.h) {
+        if which != SecondOrderTerms::Everywhere {
+            return;
+        }
+        numerical_contracted_hessian(dynamics, ws, t, nx, nu);
+    }
+    ws.so.used = true;
+    let h = &ws.so.h;
+    let qxx_t = ws.vxx[t].as_mut_slice();
+    for c in 0..nx {
+        for r in 0..nx {
+            qxx_t[r + c * nx] += h[r + c * n];
+        }
+    }
+    // Qxu^T is nu x nx: entry (a, j) is Qxu(j, a) = H(j, nx + a).
+    let qxu_t = &mut ws.qxu_t[..nu * nx];
+    for j in 0..nx {
+        for a in 0..nu {
+            qxu_t[a + j * nu] += h[j + (nx + a) * n];
+        }
+    }
+    let quu = ws.quu.as_mut_slice();
+    for b in 0..nu {
+        for a in 0..nu {
+            quu[a + b * nu] += h[(nx + a) + (nx + b) * n];
+        }
+    }
+}
+
+/// The contracted Hessian by central differences of the Jacobians (step `1e-5 (1 + |z_i|)`), symmetrised,
+/// into `ws.so.h`.
+fn numerical_contracted_hessian(
+    dynamics: &dyn ocp_core::Dynamics,
+    ws: &mut Workspace,
+    t: usize,
+    nx: usize,
+    nu: usize,
+) {
+    let n = nx + nu;
+    let so = &mut ws.so;
+    // The gradient of lambda . f at so's (x, u): Fx^T lambda, then Fu^T lambda.
+    let contract = |so: &mut crate::workspace::SecondOrderScratch, plus: bool| {
+        dynamics.jacobians(&so.x, &so.u, &mut so.fx, &mut so.fu);
+        let g = if plus {
+            &mut so.g_plus
+        } else {
+            &mut so.g_minus
+        };
+        for (j, col) in so.fx.as_slice().chunks_exact(nx).enumerate() {
+            g[j] = dense::dot(col, &so.lambda);
+        }
+        for (a, col) in so.fu.as_slice().chunks_exact(nx).enumerate() {
+            g[nx + a] = dense::dot(col, &so.lambda);
+        }
+    };
+    for i in 0..n {
+        so.x.copy_from(&ws.xs[t]);
+        so.u.copy_from(&ws.us[t]);
+        let zi = if i < nx { so.x[i] } else { so.u[i - nx] };
+        let step = 1e-5 * (1.0 + zi.abs());
+        let set = |so: &mut crate::workspace::SecondOrderScratch, v: f64| {
+            if i < nx {
+                so.x[i] = v;
+            } else {
+                so.u[i - nx] = v;
+            }
+        };
+        set(so, zi + step);
+        contract(so, true);
+        set(so, zi - step);
+        contract(so, false);
+        for r in 0..n {
+            so.h[r + i * n] = (so.g_plus[r] - so.g_minus[r]) / (2.0 * step);
+        }
+    }
+    for c in 0..n {
+        for r in (c + 1)..n {
+            let s = 0.5 * (so.h[r + c * n] + so.h[c + r * n]);
+            so.h[r + c * n] = s;
+            so.h[c + r * n] = s;
+        }
+    }
 }
 
 /// `k = Quu^-1 Qu`, `K = Quu^-1 Qxu^T` by Cholesky (DDP and FDDP, and the box variants without bounds or

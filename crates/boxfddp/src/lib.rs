@@ -58,7 +58,9 @@ mod workspace;
 
 pub use box_qp::{BoxQp, BoxQpFailure};
 pub use error::BoxFddpError;
-pub use params::{BoxQpParams, DdpVariant, SolverParams, StationarityTest, ValidParams};
+pub use params::{
+    BoxQpParams, DdpVariant, SecondOrderTerms, SolverParams, StationarityTest, ValidParams,
+};
 pub use solver::DdpSolver;
 pub use stats::{DdpIteration, DdpStall, DdpStats};
 

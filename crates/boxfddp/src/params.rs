@@ -156,6 +156,26 @@ pub struct SolverParams {
     /// Box variants: solve the box QP also while the iterate is infeasible (`false`, Crocoddyl: the
     /// unconstrained gains until a full step makes it feasible; the rollout clamps either way).
     pub box_qp_when_infeasible: bool,
+    /// Which of the dynamics' second-order terms the backward pass adds to the Q function (`Qxx +=
+    /// lambda . f_xx`, likewise `Qxu`, `Quu`, with `lambda` the next knot's value gradient: DDP proper
+    /// instead of Gauss-Newton). Where the terms make the backward pass fail (`Quu` not positive
+    /// definite), it is redone without them at the same regularisation before the regularisation grows.
+    /// [`SecondOrderTerms::Off`] (Crocoddyl): Gauss-Newton.
+    pub second_order: SecondOrderTerms,
+}
+
+/// The dynamics' second-order terms in the backward pass ([`SolverParams::second_order`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SecondOrderTerms {
+    /// None: Gauss-Newton (Crocoddyl).
+    #[default]
+    Off,
+    /// The dynamics' own contracted Hessian where they provide one
+    /// ([`ocp_core::Dynamics::contracted_hessian`]: exact, a few flops), none elsewhere.
+    WhereProvided,
+    /// As `WhereProvided`, and by central differences of the Jacobians where the dynamics provide none
+    /// (`2 (nx + nu)` Jacobian evaluations per knot and backward pass).
+    Everywhere,
 }
 
 impl SolverParams {
@@ -164,8 +184,10 @@ impl SolverParams {
     /// control bounds that the warm-start benchmark measured (`docs/warmstart.md`, "Stop when done"):
     /// feedback only for controls away from their bounds (`interior_feedback`, 1e-3), the guess's controls
     /// clamped into the bounds (`project_guess`), the box QP also while infeasible
-    /// (`box_qp_when_infeasible`) and more regularisation after every partial step (`th_stepinc = 0.5`).
-    /// Without bounds (DDP, FDDP) it is Crocoddyl's.
+    /// (`box_qp_when_infeasible`), more regularisation after every partial step (`th_stepinc = 0.5`) and
+    /// the dynamics' second-order terms where the dynamics provide them exactly
+    /// ([`SecondOrderTerms::WhereProvided`]: the quadrotor; near the optimum Gauss-Newton's model of its
+    /// rotations accepts only partial steps). Without bounds (DDP, FDDP) it is Crocoddyl's.
     pub fn new(variant: DdpVariant) -> Self {
         let croc = Self::crocoddyl(variant);
         if !variant.is_box() {
@@ -176,6 +198,7 @@ impl SolverParams {
             interior_feedback: Some(1e-3),
             project_guess: true,
             box_qp_when_infeasible: true,
+            second_order: SecondOrderTerms::WhereProvided,
             ..croc
         }
     }
@@ -204,6 +227,7 @@ impl SolverParams {
             interior_feedback: None,
             project_guess: false,
             box_qp_when_infeasible: false,
+            second_order: SecondOrderTerms::Off,
         }
     }
 

@@ -10,7 +10,7 @@ use crate::forward_pass::forward_pass;
 use crate::kkt::projected_gradient;
 use crate::stats::{DdpIteration, DdpStall, DdpStats};
 use crate::workspace::Workspace;
-use crate::{BoxFddpError, BoxQp, DdpVariant, SolverParams, ValidParams};
+use crate::{BoxFddpError, BoxQp, DdpVariant, SecondOrderTerms, SolverParams, ValidParams};
 
 /// The DDP family's solver: DDP, FDDP, BoxDDP or BoxFDDP, chosen by [`SolverParams::variant`].
 ///
@@ -124,6 +124,7 @@ fn run(
         when_infeasible: p.box_qp_when_infeasible,
         consistent: p.consistent_clamping,
         interior_feedback: p.interior_feedback,
+        second_order: p.second_order,
     };
     let mut preg = p.init_reg.unwrap_or(p.reg_min);
     let mut was_feasible = false;
@@ -156,6 +157,7 @@ fn run(
     };
 
     for iter in 0..p.max_iter {
+        let mut opts = box_opts;
         // Direction, retried with more regularisation while the backward pass fails.
         loop {
             if recalc {
@@ -179,8 +181,13 @@ fn run(
                     }
                 }
             }
-            match backward_pass(problem, ws, preg, is_feasible, box_opts) {
+            match backward_pass(problem, ws, preg, is_feasible, opts) {
                 Ok(()) => break,
+                // The second-order terms made Quu indefinite: Gauss-Newton at the same regularisation.
+                Err(_) if opts.second_order != SecondOrderTerms::Off && ws.so.used => {
+                    recalc = false;
+                    opts.second_order = SecondOrderTerms::Off;
+                }
                 Err(_) => {
                     recalc = false;
                     preg = increase(preg);

@@ -69,6 +69,41 @@ pub(crate) struct Workspace {
     pub fb_idx: Vec<usize>,
     pub fb_inv: Vec<f64>,
     pub box_qp: BoxQp,
+    /// Second-order dynamics terms: the perturbed point, its Jacobians, `lambda`, the contracted
+    /// gradients at `z +- h e_i` and the contracted Hessian (`(nx + nu)^2`, column-major).
+    pub so: SecondOrderScratch,
+}
+
+/// Scratch of the second-order dynamics terms (see `SolverParams::second_order_dynamics`).
+#[derive(Debug, Clone)]
+pub(crate) struct SecondOrderScratch {
+    pub x: DVector<f64>,
+    pub u: DVector<f64>,
+    pub fx: DMatrix<f64>,
+    pub fu: DMatrix<f64>,
+    pub lambda: Vec<f64>,
+    pub g_plus: Vec<f64>,
+    pub g_minus: Vec<f64>,
+    pub h: Vec<f64>,
+    /// Whether the last backward pass added second-order terms at some knot.
+    pub used: bool,
+}
+
+impl SecondOrderScratch {
+    fn new(nx: usize, nu: usize) -> Self {
+        let n = nx + nu;
+        Self {
+            x: DVector::zeros(nx),
+            u: DVector::zeros(nu),
+            fx: DMatrix::zeros(nx, nx),
+            fu: DMatrix::zeros(nx, nu),
+            lambda: vec![0.0; nx],
+            g_plus: vec![0.0; n],
+            g_minus: vec![0.0; n],
+            h: vec![0.0; n * n],
+            used: false,
+        }
+    }
 }
 
 impl Workspace {
@@ -118,6 +153,7 @@ impl Workspace {
             lambda: DVector::zeros(nx),
             lambda_next: DVector::zeros(nx),
             grad_u: DVector::zeros(nu),
+            so: SecondOrderScratch::new(nx, nu),
             fb_idx: Vec::with_capacity(nu),
             fb_inv: vec![0.0; nu * nu],
             box_qp,

@@ -142,6 +142,89 @@ impl Dynamics for Quadrotor {
         12
     }
 
+    /// Exact: the thrust's direction is the only nonlinearity in the attitude (and, times the thrust,
+    /// the only state-control coupling), the gyroscopic torque the only one in the rates; the rest of the
+    /// explicit Euler step is linear. 16 x 16 entries, of which at most 27 are nonzero.
+    fn contracted_hessian(
+        &self,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        lambda: &[f64],
+        h: &mut [f64],
+    ) -> bool {
+        const N: usize = 16;
+        if x.len() != 12 || u.len() != 4 || lambda.len() != 12 || h.len() != N * N {
+            return false;
+        }
+        let QuadrotorParams {
+            m, kf, dt, inertia, ..
+        } = self.p;
+        let [ix, iy, iz] = inertia;
+        let (sphi, cphi) = x[3].sin_cos();
+        let (sth, cth) = x[4].sin_cos();
+        let (spsi, cpsi) = x[5].sin_cos();
+        let thrust = kf * (u[0] + u[1] + u[2] + u[3]);
+        // First derivatives of the thrust direction `a` (row i: component i; columns phi, theta, psi) ...
+        let da = [
+            [
+                spsi * cphi * cth,
+                cpsi * cth - spsi * sphi * sth,
+                -spsi * sth + cpsi * sphi * cth,
+            ],
+            [
+                -cpsi * cphi * cth,
+                spsi * cth + cpsi * sphi * sth,
+                cpsi * sth + spsi * sphi * cth,
+            ],
+            [-sphi * cth, -cphi * sth, 0.0],
+        ];
+        // ... and second: dda[i] = [pp, pt, ps, tt, ts, ss].
+        let dda = [
+            [
+                -spsi * sphi * cth,
+                -spsi * cphi * sth,
+                cpsi * cphi * cth,
+                -cpsi * sth - spsi * sphi * cth,
+                -spsi * cth - cpsi * sphi * sth,
+                -cpsi * sth - spsi * sphi * cth,
+            ],
+            [
+                cpsi * sphi * cth,
+                cpsi * cphi * sth,
+                spsi * cphi * cth,
+                -spsi * sth + cpsi * sphi * cth,
+                cpsi * cth - spsi * sphi * sth,
+                -spsi * sth + cpsi * sphi * cth,
+            ],
+            [-cphi * cth, sphi * sth, 0.0, -cphi * cth, 0.0, 0.0],
+        ];
+        let lv = [lambda[6], lambda[7], lambda[8]];
+        let contract = |k: usize| (0..3).map(|i| lv[i] * dda[i][k]).sum::<f64>();
+        h.fill(0.0);
+        let mut set = |r: usize, c: usize, v: f64| {
+            h[r + c * N] = v;
+            h[c + r * N] = v;
+        };
+        // Attitude x attitude: dt T / m sum_i lambda_v,i d2 a_i.
+        let s = dt * thrust / m;
+        let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+        for (k, &(j, l)) in pairs.iter().enumerate() {
+            set(3 + j, 3 + l, s * contract(k));
+        }
+        // Attitude x control: dt kf / m sum_i lambda_v,i d a_i (the same for every rotor).
+        for j in 0..3 {
+            let v = dt * kf / m * lv.iter().zip(&da).map(|(l, d)| l * d[j]).sum::<f64>();
+            for c in 0..4 {
+                set(3 + j, 12 + c, v);
+            }
+        }
+        // Rates x rates: the gyroscopic terms -(iz - iy) w2 w3 / ix etc.
+        set(10, 11, -dt * lambda[9] * (iz - iy) / ix);
+        set(11, 9, -dt * lambda[10] * (ix - iz) / iy);
+        set(9, 10, -dt * lambda[11] * (iy - ix) / iz);
+        true
+    }
+
     fn nu(&self) -> usize {
         4
     }

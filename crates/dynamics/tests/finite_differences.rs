@@ -2,7 +2,7 @@
 //! controls.
 
 use dynamics::*;
-use ocp_core::finite_diff::{check_cost, check_dynamics, check_terminal};
+use ocp_core::finite_diff::{check_contracted_hessian, check_cost, check_dynamics, check_terminal};
 use ocp_core::nalgebra::DVector;
 use proptest::prelude::*;
 
@@ -44,6 +44,23 @@ proptest! {
     #[test]
     fn paper_quadrotor(x in vec_in(12, -2.0, 2.0), u in vec_in(4, 0.0, 5.0)) {
         check_problem(&paper_quadrotor_problem(x.clone(), &QuadrotorTask::default()).unwrap(), &x, &u, true)?;
+    }
+
+    /// The quadrotor's exact second-order term (what the solver's default adds) against differences of its
+    /// Jacobians, with costates as large as the maze's terminal cost makes them.
+    #[test]
+    fn quadrotor_contracted_hessian(
+        x in vec_in(12, -2.0, 2.0),
+        u in vec_in(4, 0.0, 5.0),
+        lambda in vec_in(12, -50.0, 50.0),
+    ) {
+        let p = paper_quadrotor_problem(x.clone(), &QuadrotorTask::default()).unwrap();
+        let d = p.running()[0].dynamics.as_ref();
+        let r = check_contracted_hessian(d, &x, &u, &lambda, H).unwrap().expect("provided");
+        prop_assert!(r.max_error() < TOL, "{:?}", r);
+        let exotica = Quadrotor::new(QuadrotorParams::default()).unwrap().with_exotica_control_jacobian();
+        let r = check_contracted_hessian(&exotica, &x, &u, &lambda, H).unwrap().expect("provided");
+        prop_assert!(r.max_error() < TOL, "{:?}", r);
     }
 
     #[test]

@@ -58,7 +58,11 @@ fn main() -> Result<()> {
     let (xs, us) = model.predict(method, &x0)?;
     println!("guess cost {:.4}", problem.cost(&xs, &us)?);
     let guess = InitialGuess::from_states_controls(&problem, xs, us, false)?;
-    let s = DdpSolver::with_defaults(variant).solve(&problem, &guess, &mut Printer)?;
+    let mut params = boxfddp::SolverParams::new(variant);
+    if std::env::var("GAUSS_NEWTON").is_ok_and(|v| v == "1") {
+        params.second_order = boxfddp::SecondOrderTerms::Off;
+    }
+    let s = DdpSolver::new(params.check()?).solve(&problem, &guess, &mut Printer)?;
     println!(
         "{} iterations, cost {:.6}, converged {}",
         s.iterations, s.cost, s.converged

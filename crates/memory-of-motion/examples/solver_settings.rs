@@ -94,6 +94,13 @@ fn settings() -> Vec<(&'static str, SolverParams)> {
         ("default+kkt0.02", kkt(0.02)),
         ("default+kkt0.05", kkt(0.05)),
         ("default+kkt0.1", kkt(0.1)),
+        (
+            "default-gauss-newton",
+            SolverParams {
+                second_order: boxfddp::SecondOrderTerms::Off,
+                ..default.clone()
+            },
+        ),
     ]
 }
 
@@ -149,6 +156,14 @@ fn main() -> Result<()> {
             let above = rel.iter().filter(|&&v| v > 1e-3).count();
             let below = rel.iter().filter(|&&v| v < -1e-3).count();
             let worst = rel.last().copied().unwrap_or(f64::NAN);
+            // The starts above the band, with both costs.
+            let above_starts: Vec<(usize, f64, f64)> = eval
+                .runs_of(j)
+                .zip(&reference[j])
+                .enumerate()
+                .filter(|(_, (r, c))| r.success && c.is_finite() && (r.cost - **c) / **c > 1e-3)
+                .map(|(i, (r, c))| (i, r.cost, *c))
+                .collect();
             println!(
                 "{name:>18} {m:>10}: success {:5.1}%, iterations {:6.2} (median {:3}), at the limit {:3}, {:.4} s mean, cost vs crocoddyl: {above} above +0.1%, {below} below -0.1%, worst {worst:+.2e}, median {:+.1e}",
                 100.0 * s.success_rate,
@@ -162,7 +177,7 @@ fn main() -> Result<()> {
                 m.to_string(),
                 serde_json::json!({
                     "summary": s,
-                    "cost_vs_crocoddyl": {"above_0.1pct": above, "below_0.1pct": below, "worst": worst, "relative": rel},
+                    "cost_vs_crocoddyl": {"above_0.1pct": above, "below_0.1pct": below, "worst": worst, "above_starts": above_starts, "relative": rel},
                 }),
             );
         }

@@ -118,6 +118,61 @@ pub fn check_dynamics(
     })
 }
 
+/// Checks the contracted Hessian of a dynamics model ([`Dynamics::contracted_hessian`], the Hessian of
+/// `lambda . f`) at `(x, u)` against central differences of its Jacobians contracted with `lambda`
+/// (blocks `hxx`, `hxu`, `huu`), and its symmetry (`sym`). `Ok(None)` when the model provides none.
+///
+/// # Errors
+/// As [`check_dynamics`]; [`OcpError::Dimension`] for a `lambda` of the wrong size.
+pub fn check_contracted_hessian(
+    dynamics: &dyn Dynamics,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+    lambda: &DVector<f64>,
+    h: f64,
+) -> Result<Option<FdReport>, OcpError> {
+    check_h(h)?;
+    let (nx, nu) = (dynamics.nx(), dynamics.nu());
+    check_dims("x", x, nx)?;
+    check_dims("u", u, nu)?;
+    check_dims("lambda", lambda, nx)?;
+    let n = nx + nu;
+    let mut hess = vec![0.0; n * n];
+    if !dynamics.contracted_hessian(x, u, lambda.as_slice(), &mut hess) {
+        return Ok(None);
+    }
+    let hess = DMatrix::from_vec(n, n, hess);
+    // The gradient of lambda . f at z = (x, u): [Fx^T lambda; Fu^T lambda].
+    let z = DVector::from_iterator(n, x.iter().chain(u.iter()).copied());
+    let mut fx = DMatrix::zeros(nx, nx);
+    let mut fu = DMatrix::zeros(nx, nu);
+    let fd = jacobian_fd(&z, n, h, |zp, out| {
+        let xp = zp.rows(0, nx).into_owned();
+        let up = zp.rows(nx, nu).into_owned();
+        dynamics.jacobians(&xp, &up, &mut fx, &mut fu);
+        out.rows_mut(0, nx).copy_from(&(fx.transpose() * lambda));
+        out.rows_mut(nx, nu).copy_from(&(fu.transpose() * lambda));
+    });
+    let block = |name, r, c, nr, nc| BlockError {
+        name,
+        error: rel_error(
+            &hess.view((r, c), (nr, nc)).into_owned(),
+            &fd.view((r, c), (nr, nc)).into_owned(),
+        ),
+    };
+    Ok(Some(FdReport {
+        blocks: vec![
+            block("hxx", 0, 0, nx, nx),
+            block("hxu", 0, nx, nx, nu),
+            block("huu", nx, nx, nu, nu),
+            BlockError {
+                name: "sym",
+                error: rel_error(&hess, &hess.transpose()),
+            },
+        ],
+    }))
+}
+
 /// Checks the gradient (against differences of the value) and the Hessian (against differences of the
 /// analytic gradient) of a running cost at `(x, u)`.
 ///

@@ -24,6 +24,22 @@ pub trait Dynamics: Send + Sync {
         fx: &mut DMatrix<f64>,
         fu: &mut DMatrix<f64>,
     );
+
+    /// The dynamics' second-order term contracted with a costate: writes into `h` (`(nx + nu)^2`,
+    /// column-major over `z = (x, u)`, symmetric) the Hessian of `lambda . f(x, u)` with respect to `z`,
+    /// and returns `true`. The default returns `false` without writing: the dynamics do not provide it,
+    /// and a solver that needs it (DDP with second-order terms) differentiates [`Dynamics::jacobians`]
+    /// numerically instead.
+    fn contracted_hessian(
+        &self,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        lambda: &[f64],
+        h: &mut [f64],
+    ) -> bool {
+        let _ = (x, u, lambda, h);
+        false
+    }
 }
 
 /// First and second derivatives of a running cost, preallocated once per knot.
