@@ -16,8 +16,10 @@
 //! That is [`SolverParams::crocoddyl`]. The project's default, [`SolverParams::new`] (and
 //! [`DdpSolver::with_defaults`]), adds for the box variants what keeps warm-started solves from crawling near
 //! active bounds: feedback only for controls away from their bounds, the guess's controls projected into them,
-//! the box QP while infeasible and more regularisation after partial steps; an optional stationarity (KKT) test
-//! ([`StationarityTest`]) stops at first-order optimal iterates. `docs/solver.md` and `docs/warmstart.md` give
+//! the box QP while infeasible, more regularisation after partial steps, and the dynamics' second-order terms
+//! where the dynamics provide them ([`SecondOrderTerms`], [`ocp_core::Dynamics::contracted_hessian`]: DDP's
+//! full Q function instead of Gauss-Newton's, so that steps near the optimum are full); an optional
+//! stationarity (KKT) test ([`StationarityTest`]) stops at first-order optimal iterates. `docs/solver.md` and `docs/warmstart.md` give
 //! the semantics and the measurements.
 //!
 //! Parameters are checked once ([`SolverParams::check`] gives [`ValidParams`]); all buffers live in a
