@@ -7,7 +7,9 @@
 //! - [`Cartpole`]: the paper's cart-pole (EXOTica, explicit Euler, `theta = 0` hanging down), with
 //!   [`paper_cartpole_problem`].
 //! - [`Quadrotor`]: the paper's 12-D quadrotor with four rotor thrusts, with [`paper_quadrotor_problem`]
-//!   (no obstacles yet).
+//!   (no obstacles yet), and its exact second-order term ([`ocp_core::Dynamics::contracted_hessian`]). Its
+//!   sines and cosines come from the `libm` crate (rust-lang's port of musl's, within 1 ulp): glibc's
+//!   `sincos` saves and restores the floating-point environment on every call, 6 % of a quadrotor solve.
 //! - [`CrocoddylCartpole`]: Crocoddyl's own cart-pole example (symplectic Euler, `theta = 0` upright).
 //! - [`Maze`]: the paper's quadrotor maze (three capsules through the origin), its collision penalty with
 //!   gradients from parry3d contacts, and [`quadrotor_maze_problem`].

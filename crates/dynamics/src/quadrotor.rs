@@ -116,9 +116,9 @@ impl Quadrotor {
 
     /// Thrust direction `a = R e3` for Euler angles `(phi, theta, psi)`.
     pub fn thrust_direction(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
-        let (sphi, cphi) = phi.sin_cos();
-        let (sth, cth) = theta.sin_cos();
-        let (spsi, cpsi) = psi.sin_cos();
+        let (sphi, cphi) = sin_cos(phi);
+        let (sth, cth) = sin_cos(theta);
+        let (spsi, cpsi) = sin_cos(psi);
         [
             cpsi * sth + spsi * sphi * cth,
             spsi * sth - cpsi * sphi * cth,
@@ -135,6 +135,13 @@ impl Quadrotor {
             km * (u[0] - u[1] + u[2] - u[3]),
         ]
     }
+}
+
+/// `(sin x, cos x)` by the `libm` crate (a port of musl's, within 1 ulp): glibc's `sincos` saves and restores
+/// the floating-point environment on every call, which was 6 % of a quadrotor solve.
+#[inline]
+fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
 }
 
 impl Dynamics for Quadrotor {
@@ -160,9 +167,9 @@ impl Dynamics for Quadrotor {
             m, kf, dt, inertia, ..
         } = self.p;
         let [ix, iy, iz] = inertia;
-        let (sphi, cphi) = x[3].sin_cos();
-        let (sth, cth) = x[4].sin_cos();
-        let (spsi, cpsi) = x[5].sin_cos();
+        let (sphi, cphi) = sin_cos(x[3]);
+        let (sth, cth) = sin_cos(x[4]);
+        let (spsi, cpsi) = sin_cos(x[5]);
         let thrust = kf * (u[0] + u[1] + u[2] + u[3]);
         // First derivatives of the thrust direction `a` (row i: component i; columns phi, theta, psi) ...
         let da = [
@@ -274,9 +281,9 @@ impl Dynamics for Quadrotor {
             ..
         } = self.p;
         let [ix, iy, iz] = inertia;
-        let (sphi, cphi) = x[3].sin_cos();
-        let (sth, cth) = x[4].sin_cos();
-        let (spsi, cpsi) = x[5].sin_cos();
+        let (sphi, cphi) = sin_cos(x[3]);
+        let (sth, cth) = sin_cos(x[4]);
+        let (spsi, cpsi) = sin_cos(x[5]);
         // Self::thrust_direction from the sines and cosines above (the same expressions).
         let a = [
             cpsi * sth + spsi * sphi * cth,
@@ -399,4 +406,23 @@ pub fn paper_quadrotor_problem(
         false,
     )?);
     Ok(Problem::uniform(x0, task.horizon, model, terminal)?)
+}
+
+#[cfg(test)]
+mod sin_cos_tests {
+    /// `libm`'s sine and cosine are the standard library's to within one unit in the last place.
+    #[test]
+    fn within_one_ulp_of_the_standard_library() {
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
+        let mut worst = 0;
+        for i in -20_000..=20_000 {
+            let x = f64::from(i) * 1e-3 + 1e-7 * f64::from(i % 7);
+            let (s, c) = super::sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            if s0.abs() > 1e-300 && c0.abs() > 1e-300 {
+                worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
+            }
+        }
+        assert!(worst <= 1, "{worst} ulps");
+    }
 }
