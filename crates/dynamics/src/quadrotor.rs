@@ -137,6 +137,26 @@ impl Quadrotor {
     }
 }
 
+/// `d a / d (phi, theta, psi)` of the thrust direction `a` (row `i`: component `i`), from the angles' sines
+/// and cosines `[sin phi, cos phi, sin theta, cos theta, sin psi, cos psi]`.
+#[inline(always)]
+fn thrust_direction_derivatives(sc: [f64; 6]) -> [[f64; 3]; 3] {
+    let [sphi, cphi, sth, cth, spsi, cpsi] = sc;
+    [
+        [
+            spsi * cphi * cth,
+            cpsi * cth - spsi * sphi * sth,
+            -spsi * sth + cpsi * sphi * cth,
+        ],
+        [
+            -cpsi * cphi * cth,
+            spsi * cth + cpsi * sphi * sth,
+            cpsi * sth + spsi * sphi * cth,
+        ],
+        [-sphi * cth, -cphi * sth, 0.0],
+    ]
+}
+
 /// `(sin x, cos x)` by the `libm` crate (a port of musl's, within 1 ulp): glibc's `sincos` saves and restores
 /// the floating-point environment on every call, which was 6 % of a quadrotor solve.
 #[inline]
@@ -172,19 +192,7 @@ impl Dynamics for Quadrotor {
         let (spsi, cpsi) = sin_cos(x[5]);
         let thrust = kf * (u[0] + u[1] + u[2] + u[3]);
         // First derivatives of the thrust direction `a` (row i: component i; columns phi, theta, psi) ...
-        let da = [
-            [
-                spsi * cphi * cth,
-                cpsi * cth - spsi * sphi * sth,
-                -spsi * sth + cpsi * sphi * cth,
-            ],
-            [
-                -cpsi * cphi * cth,
-                spsi * cth + cpsi * sphi * sth,
-                cpsi * sth + spsi * sphi * cth,
-            ],
-            [-sphi * cth, -cphi * sth, 0.0],
-        ];
+        let da = thrust_direction_derivatives([sphi, cphi, sth, cth, spsi, cpsi]);
         // ... and second: dda[i] = [pp, pt, ps, tt, ts, ss].
         let dda = [
             [
@@ -292,19 +300,7 @@ impl Dynamics for Quadrotor {
         ];
         let thrust = kf * (u[0] + u[1] + u[2] + u[3]);
         // d a / d (phi, theta, psi), row i = component i.
-        let da = [
-            [
-                spsi * cphi * cth,
-                cpsi * cth - spsi * sphi * sth,
-                -spsi * sth + cpsi * sphi * cth,
-            ],
-            [
-                -cpsi * cphi * cth,
-                spsi * cth + cpsi * sphi * sth,
-                cpsi * sth + spsi * sphi * cth,
-            ],
-            [-sphi * cth, -cphi * sth, 0.0],
-        ];
+        let da = thrust_direction_derivatives([sphi, cphi, sth, cth, spsi, cpsi]);
         let (w1, w2, w3) = (x[9], x[10], x[11]);
         // d wdot / d w, row i = component i.
         let dw = [

@@ -576,22 +576,13 @@ pub fn gate_threshold_sweep(
         })
         .collect();
     let top_only = pairs.iter().map(|(_, r1, _)| r1.iterations).sum::<usize>() as f64 / n;
-    let best = scores
-        .iter()
-        .filter(|s| s.iterations_mean <= time_factor * top_only)
-        .fold(None::<&ThresholdScore>, |b, s| match b {
-            Some(b)
-                if b.success_rate > s.success_rate
-                    || (b.success_rate == s.success_rate && b.threshold <= s.threshold) =>
-            {
-                Some(b)
-            }
-            _ => Some(s),
-        })
-        .map_or_else(
-            || thresholds.iter().copied().min().unwrap_or(1),
-            |s| s.threshold,
-        );
+    let best = choose(
+        scores
+            .iter()
+            .map(|s| (s.threshold, s.success_rate, s.iterations_mean)),
+        time_factor * top_only,
+    )
+    .unwrap_or_else(|| thresholds.iter().copied().min().unwrap_or(1));
     Ok((best, scores))
 }
 
@@ -715,20 +706,30 @@ pub fn routed_threshold_sweep(
         })
         .collect();
     let reference = trials.iter().map(|t| t.2).sum::<usize>() as f64 / n;
-    let chosen = scores
-        .iter()
-        .filter(|s| s.iterations_mean <= time_factor * reference)
-        .fold(None::<&MarginScore>, |b, s| match b {
-            Some(b)
-                if b.success_rate > s.success_rate
-                    || (b.success_rate == s.success_rate && b.margin <= s.margin) =>
-            {
-                Some(b)
-            }
-            _ => Some(s),
-        })
-        .map_or_else(|| margins.iter().copied().min().unwrap_or(0), |s| s.margin);
+    let chosen = choose(
+        scores
+            .iter()
+            .map(|s| (s.margin, s.success_rate, s.iterations_mean)),
+        time_factor * reference,
+    )
+    .unwrap_or_else(|| margins.iter().copied().min().unwrap_or(0));
     Ok((chosen, scores, reference))
+}
+
+/// The sweeps' choice among `(setting, success rate, mean iterations)`: the highest success among those whose
+/// mean iterations are at most `limit`, the smallest setting among equals (fewest extra solves); `None` when
+/// none fits.
+fn choose(scores: impl Iterator<Item = (u32, f64, f64)>, limit: f64) -> Option<u32> {
+    scores
+        .filter(|&(_, _, iterations)| iterations <= limit)
+        .fold(
+            None::<(u32, f64)>,
+            |best, (setting, success, _)| match best {
+                Some((b, bs)) if bs > success || (bs == success && b <= setting) => Some((b, bs)),
+                _ => Some((setting, success)),
+            },
+        )
+        .map(|(setting, _)| setting)
 }
 
 /// Mean and (population) standard deviation; NaN for no values.
