@@ -6,7 +6,8 @@
 //! `MODEL` is a model file of `mom train` or `cargo xtask warmstart` (`results/warmstart/model.mom`), `X0` a
 //! comma-separated 12-D start state, `METHOD` one of cold, mlp, knn, moe (default moe) and `VARIANT` one of
 //! box-fddp (default), fddp (bounds ignored), box-ddp. Prints one line per iteration (the first 40, then every
-//! 50th) and the result.
+//! 50th) and the result. The solver is the project's default; environment: `GAUSS_NEWTON=1` solves without the
+//! dynamics' second-order terms, `COLLISION_WEIGHT=W` replaces the maze's collision weight (0: no obstacles).
 #![allow(clippy::print_stdout)]
 
 use anyhow::{Context, Result, bail};
