@@ -12,11 +12,34 @@
 //! the first and, when others are estimated within a margin of it (the gate hesitates), from those in
 //! turn while the solves fail the success rule.
 //!
+//! On the cart-pole's zero-start family (labels by hand here; `cluster` finds the same two swings):
+//!
 //! ```
-//! use memory_of_motion::{Predictor, RankedPredictor};
-//! let r = RankedPredictor { predictor: Predictor::Expert(1), success: 0.9, iterations: 20.0 };
-//! assert_eq!(r.predictor.to_string(), "expert 1");
-//! assert_eq!(Predictor::Cold.to_string(), "cold");
+//! use memory_of_motion::{
+//!     evaluate, families::CartpoleFamily, generate, test_starts, EvaluationOptions, GenerationParams,
+//!     Method, NoProgress, OutcomeGate, OutcomeGateParams, ProblemFamily, WarmStartModel, WarmStartParams,
+//! };
+//! let family = CartpoleFamily::zero_start();
+//! let params = GenerationParams { n_starts: 12, seed: 0, ..GenerationParams::default() };
+//! let ds = generate(&family, &params, &NoProgress)?;
+//! let labels: Vec<usize> = (0..ds.len()).map(|i| i % 2).collect();
+//! let cold = family.cold_control();
+//! let model = WarmStartModel::train_with_labels(
+//!     &ds, &labels, cold.as_slice(), &WarmStartParams::default(), &mut moe::NoTrainObserver,
+//! )?;
+//! // Every predictor solved from 8 starts of the gate's own seed, then attached to the model.
+//! let opts = EvaluationOptions::default();
+//! let gate = OutcomeGate::fit(
+//!     &family, &model, &test_starts(&family, 8, 2), &opts, &OutcomeGateParams::default(), &NoProgress,
+//! )?;
+//! assert_eq!(gate.predictors().len(), 2 + 3); // two experts, the MLP, the KNN, the cold start
+//! let model = model.with_outcome_gate(gate)?;
+//! let first = &model.outcome_gate.as_ref().unwrap().rank(&[0.0; 4])?[0];
+//! assert!((0.0..=1.0).contains(&first.success));
+//! let opts = EvaluationOptions { methods: vec![Method::Moe, Method::MoeRouted(20)], ..opts };
+//! let report = evaluate(&family, &model, &test_starts(&family, 4, 1), &opts, &NoProgress)?;
+//! assert!(report.summary(Method::MoeRouted(20)).is_some());
+//! # Ok::<(), memory_of_motion::MomError>(())
 //! ```
 
 use moe::{KnnParams, KnnRegressor, Matrix, Regressor};
