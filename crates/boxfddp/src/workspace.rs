@@ -74,7 +74,7 @@ pub(crate) struct Workspace {
     pub so: SecondOrderScratch,
 }
 
-/// Scratch of the second-order dynamics terms (see `SolverParams::second_order_dynamics`).
+/// Scratch of the second-order dynamics terms (see `SolverParams::second_order`).
 #[derive(Debug, Clone)]
 pub(crate) struct SecondOrderScratch {
     pub x: DVector<f64>,
