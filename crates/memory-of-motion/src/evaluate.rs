@@ -505,12 +505,7 @@ pub fn gate_threshold_sweep(
     opts: &EvaluationOptions,
 ) -> Result<(u32, Vec<ThresholdScore>), MomError> {
     let valid = opts.check()?;
-    if !(time_factor.is_finite() && time_factor >= 1.0) {
-        return Err(MomError::InvalidParam {
-            name: "time_factor",
-            reason: "must be finite and >= 1".into(),
-        });
-    }
+    check_time_factor(time_factor)?;
     if thresholds.is_empty() || thresholds.iter().any(|t| !(1..=100).contains(t)) {
         return Err(MomError::InvalidParam {
             name: "thresholds",
@@ -627,12 +622,7 @@ pub fn routed_threshold_sweep(
     let gate = model.outcome_gate.as_ref().ok_or(MomError::NoOutcomeGate {
         method: Method::MoeRouted(0),
     })?;
-    if !(time_factor.is_finite() && time_factor >= 1.0) {
-        return Err(MomError::InvalidParam {
-            name: "time_factor",
-            reason: "must be finite and >= 1".into(),
-        });
-    }
+    check_time_factor(time_factor)?;
     let Some(&widest) = margins.iter().max() else {
         return Err(MomError::InvalidParam {
             name: "margins",
@@ -714,6 +704,18 @@ pub fn routed_threshold_sweep(
     )
     .unwrap_or_else(|| margins.iter().copied().min().unwrap_or(0));
     Ok((chosen, scores, reference))
+}
+
+/// The sweeps' cost limit relative to the reference: finite and at least 1.
+fn check_time_factor(time_factor: f64) -> Result<(), MomError> {
+    if time_factor.is_finite() && time_factor >= 1.0 {
+        Ok(())
+    } else {
+        Err(MomError::InvalidParam {
+            name: "time_factor",
+            reason: "must be finite and >= 1".into(),
+        })
+    }
 }
 
 /// The sweeps' choice among `(setting, success rate, mean iterations)`: the highest success among those whose
